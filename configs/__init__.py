@@ -1,0 +1,1 @@
+"""Configs shipped with supercav (installed as package data)."""

@@ -1,0 +1,3 @@
+from supercav_cli.cli import main
+
+main()

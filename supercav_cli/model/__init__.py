@@ -1,0 +1,1 @@
+"""Vehicle physics written once as CasADi-differentiable functions (SI units throughout)."""

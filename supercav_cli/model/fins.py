@@ -1,0 +1,144 @@
+"""Fin forces with cavity immersion (spec section 5, paper eq. 22-28).
+
+Each fin is a flat surface of span L_fin rooted on the hull at a roll angle phi about b1:
+undeflected triad f1 = b1 (chordwise, forward), f2 = cos(phi) b2 + sin(phi) b3 (span, outward),
+f3 = f1 x f2. The deflection delta rotates f1 and f3 about f2.
+
+Coefficient convention (the table and the linear model share it): with alpha_F = atan2(v_3, v_1)
+from the deflected-fin components of the velocity of the force point F*, the force is
+    s_F = 1/2 rho V_F^2 S_fin (-C_axial f1 + C_side f2 - C_normal f3),
+so C_normal is odd in alpha_F and positive for alpha_F > 0 (a fin moving along +f3 is pushed
+along -f3) and C_axial >= 0 is the drag along the chord. In the paper's notation
+(C_x, C_y, C_z) = (-C_axial, C_side, -C_normal).
+"""
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from supercav_cli.model.cavity import cavity_diameter
+from supercav_cli.model.smooth import smooth_clamp
+
+IMMERSION_SMOOTHING = 0.01  # half-width of the smooth [0, 1] clamp of dbar
+
+
+@dataclass(frozen=True)
+class FinGeometry:
+    name: str
+    roll: float  # rad, angle of the span axis from b2 towards b3
+    root: np.ndarray  # root point F (on the hull surface), body components relative to the CG, m
+    span: float  # m
+    mixing: dict  # control name -> gain: delta_F = sum(gain * control)
+
+    @property
+    def area(self):
+        """Reference area S_fin = L_fin^2 (paper)."""
+        return self.span**2
+
+
+def fin_axes(roll, delta):
+    """Deflected fin triad (f1, f2, f3) in body components."""
+    f1u = ca.DM([1.0, 0.0, 0.0])
+    f2 = ca.vertcat(0.0, ca.cos(roll), ca.sin(roll))
+    f3u = ca.vertcat(0.0, -ca.sin(roll), ca.cos(roll))
+    f1 = ca.cos(delta) * f1u - ca.sin(delta) * f3u
+    f3 = ca.sin(delta) * f1u + ca.cos(delta) * f3u
+    return f1, f2, f3
+
+
+def pierce_distance(r_cf, f2, t, r_c):
+    """Distance lambda from the root along f2 where the fin line meets the cavity wall.
+
+    Solves |(I - t t^T)(r_CF + lambda f2)| = r_c, a quadratic a l^2 + 2 b l + c = 0. The larger
+    root is the crossing going outward. If the line misses the cavity (discriminant < 0) the
+    root lies outside it and the fin is fully wetted; the smoothed discriminant then gives a
+    lambda < 0 that the clamp of dbar turns into full immersion.
+    """
+    a_vec = r_cf - t * ca.dot(t, r_cf)
+    b_vec = f2 - t * ca.dot(t, f2)
+    a = ca.dot(b_vec, b_vec)
+    b = ca.dot(a_vec, b_vec)
+    c = ca.dot(a_vec, a_vec) - r_c**2
+    disc = ca.fmax(b**2 - a * c, 1e-12)
+    return (-b + ca.sqrt(disc)) / a
+
+
+def fin_immersion(fin: FinGeometry, r_pn, t, d_max, l_c):
+    """Non-dimensional immersion dbar = 1 - lambda / L_fin, smoothly limited to [0, 1]."""
+    r_cf = ca.DM(fin.root) - r_pn
+    xi_f = ca.dot(r_cf, t)
+    r_c = cavity_diameter(xi_f, d_max, l_c) / 2
+    _, f2, _ = fin_axes(fin.roll, 0.0)
+    lam = pierce_distance(r_cf, f2, t, r_c)
+    raw = 1 - lam / fin.span
+    return smooth_clamp(raw, 0.0, 1.0, IMMERSION_SMOOTHING)
+
+
+class LinearFinCoefficients:
+    """C_normal = dbar * slope * alpha, C_axial = dbar * axial, C_side = 0."""
+
+    def __init__(self, normal_slope, axial):
+        self.normal_slope = normal_slope
+        self.axial = axial
+
+    def __call__(self, alpha, dbar):
+        return dbar * self.axial, 0 * alpha, dbar * self.normal_slope * alpha
+
+
+class TableFinCoefficients:
+    """Tabulated C_axial, C_side, C_normal(alpha, dbar), interpolated by cubic B-splines.
+
+    A B-spline (not linear interpolation) keeps the second derivatives that IPOPT uses
+    continuous. alpha is held inside the table range: beyond it the spline would extrapolate
+    a cubic, which is not data.
+    """
+
+    def __init__(self, alpha_rad, dbar, axial, side, normal):
+        grid = [list(map(float, alpha_rad)), list(map(float, dbar))]
+        self.alpha_range = (float(alpha_rad[0]), float(alpha_rad[-1]))
+
+        def spline(name, values):
+            # casadi expects the first grid dimension to vary fastest (Fortran order)
+            return ca.interpolant(name, "bspline", grid, np.asarray(values, float).ravel(order="F"))
+
+        self._axial = spline("fin_axial", axial)
+        self._side = spline("fin_side", side)
+        self._normal = spline("fin_normal", normal)
+
+    def __call__(self, alpha, dbar):
+        a = ca.fmin(ca.fmax(alpha, self.alpha_range[0]), self.alpha_range[1])
+        x = ca.vertcat(a, dbar)
+        return self._axial(x), self._side(x), self._normal(x)
+
+
+def flat_plate_table(alpha_deg, dbar, slope_small, slope_large, break_deg, axial):
+    """The default coefficient table (spec section 5 choice), see configs/fin_table.yaml.
+
+    Bilinear-like normal force on the wetted part of the span, smoothly joined by a tanh:
+    C_normal = dbar (k2 a + (k1 - k2) a_b tanh(a / a_b)); slope k1 at small angles (both faces
+    partly wetted), k2 past the break angle a_b (one supercavity, pressure face wetted only).
+    C_axial = dbar * axial (friction and base drag of the wetted wedge); C_side = 0.
+    """
+    a = np.radians(np.asarray(alpha_deg, float))[:, None]
+    d = np.asarray(dbar, float)[None, :]
+    ab = np.radians(break_deg)
+    normal = d * (slope_large * a + (slope_small - slope_large) * ab * np.tanh(a / ab))
+    axial_tab = d * axial + 0 * a
+    return {"axial": axial_tab, "side": 0 * axial_tab, "normal": normal}
+
+
+def fin_force(fin: FinGeometry, delta, v_p, omega, dbar, rho, coefficients):
+    """Force on one fin (body components) and the point F* it acts at (relative to the CG).
+
+    F* is the mid-point of the wetted span, between the pierce point and the tip.
+    """
+    f1, f2, f3 = fin_axes(fin.roll, delta)
+    r_star = ca.DM(fin.root) + fin.span * (1 - dbar / 2) * f2
+    v_star = v_p + ca.cross(omega, r_star)
+    v1, v3 = ca.dot(v_star, f1), ca.dot(v_star, f3)
+    alpha = ca.atan2(v3, v1)
+    q_dyn = 0.5 * rho * ca.sumsqr(v_star)
+    c_axial, c_side, c_normal = coefficients(alpha, dbar)
+    force = q_dyn * fin.area * (-c_axial * f1 + c_side * f2 - c_normal * f3)
+    return force, r_star, alpha

@@ -1,0 +1,1 @@
+"""Problems built from the model: trim (a small NLP) and optimal maneuvers (grid-free OCPs)."""

@@ -1,0 +1,105 @@
+"""Level steady flight (trim), spec section 8.
+
+Unknowns: pitch theta, roll phi and all controls; equations: the six body accelerations
+vanish with zero body rates and the inertial velocity horizontal at the given speed and heading.
+That leaves one degree of freedom (essentially pitch); the configured extra condition picks
+one trim (see configs/default.yaml).
+"""
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from supercav_cli.model.rotation import quaternion_from_euler_321, rotation_matrix
+from supercav_cli.solve.ipopt import NlpSolver, ipopt_options
+
+# Accelerations below this (m/s^2, rad/s^2) count as equilibrium; IPOPT reaches ~1e-10.
+EQUILIBRIUM_TOLERANCE = 1e-6
+
+
+class TrimNotFound(Exception):
+    """No trim exists (or IPOPT could not find one) for the requested condition."""
+
+
+@dataclass
+class TrimResult:
+    speed: float
+    heading: float
+    state: np.ndarray  # the 13 states
+    controls: np.ndarray
+    pitch: float  # rad, 3-2-1 theta (positive nose down, e3 up)
+    roll: float
+    residual_force: float  # N, largest |component| of the net force
+    residual_moment: float  # N m, largest |component| of the net moment about the CG
+    status: str
+    iterations: int
+    wall_time: float
+    success: bool
+    residual_accel: float = float('nan')  # largest |acceleration| (m/s^2, rad/s^2)
+
+
+def level_state(speed, heading, pitch, roll):
+    """State vector for level flight: zero rates, inertial velocity speed * (cos psi, sin psi, 0)."""
+    q4 = quaternion_from_euler_321(heading, pitch, roll)
+    v_inertial = ca.vertcat(speed * ca.cos(heading), speed * ca.sin(heading), 0)
+    v_body = rotation_matrix(q4).T @ v_inertial
+    return ca.vertcat(v_body, ca.DM.zeros(6), q4)
+
+
+def solve_trim(model, speed, heading=0.0, extra_condition="least_deflection", max_pitch=None,
+               solver_options=None):
+    opts = solver_options or {}
+    max_pitch = max_pitch if max_pitch is not None else math.radians(15)
+    nu = model.n_controls
+    z = ca.MX.sym("z", 2 + nu)  # [theta, phi, controls / scale]
+    scale = model.control_scales()
+    theta, phi, u = z[0], z[1], z[2:] * ca.DM(scale)
+    y = level_state(speed, heading, theta, phi)
+    accel = model.dynamics(y, u)[0:6]
+
+    i_thrust = model.control_index("thrust")
+    deflections = [i for i in range(nu) if i != i_thrust]
+    effort = ca.sumsqr(z[2:][deflections])
+    if extra_condition == "least_thrust":
+        objective = z[2 + i_thrust] + 1e-6 * effort
+    else:
+        objective = effort
+    g = accel
+    lbg, ubg = [0.0] * 6, [0.0] * 6
+    if extra_condition == "zero_pitch":
+        g = ca.vertcat(g, theta)
+        lbg, ubg = lbg + [0.0], ubg + [0.0]
+
+    solver = NlpSolver({"x": z, "f": objective, "g": g}, ipopt_options(**opts))
+    lbx = np.concatenate([[-max_pitch, -math.pi / 4], model.control_lower / scale])
+    ubx = np.concatenate([[max_pitch, math.pi / 4], model.control_upper / scale])
+    # guess: thrust balances the drag of the undeflected vehicle
+    y0 = np.array(level_state(speed, heading, 0.0, 0.0).full()).ravel()
+    drag = -model.evaluate(y0, np.zeros(nu))["forces"][:, 0]
+    drag = float(drag[np.arange(len(drag)) != model.component_names.index("thrust")].sum())
+    x0 = np.zeros(2 + nu)
+    x0[2 + i_thrust] = np.clip(drag, model.control_lower[i_thrust],
+                               model.control_upper[i_thrust]) / scale[i_thrust]
+    res = solver.solve(x0, lbx, ubx, lbg, ubg)
+
+    theta_v, phi_v = res.x[0], res.x[1]
+    controls = res.x[2:] * scale
+    state = np.array(level_state(speed, heading, theta_v, phi_v).full()).ravel()
+    parts = model.evaluate(state, controls)
+    force = parts["forces"].sum(axis=0)
+    moment = parts["moments"].sum(axis=0)
+    result = TrimResult(speed, heading, state, controls, theta_v, phi_v,
+                        float(np.abs(force).max()), float(np.abs(moment).max()), res.status,
+                        res.iterations, res.wall_time, False)
+    accel_v = np.abs(np.array(model.dynamics(state, controls).full()).ravel()[0:6]).max()
+    result.success = res.success and accel_v < EQUILIBRIUM_TOLERANCE
+    result.residual_accel = float(accel_v)
+    if not result.success:
+        raise TrimNotFound(
+            f"no level trim at {speed:g} m/s within the actuator and pitch limits: IPOPT "
+            f"{res.status} after {res.iterations} iterations, left force imbalance "
+            f"{result.residual_force:.3g} N, moment imbalance {result.residual_moment:.3g} N m "
+            f"(the cavitator and fins cannot carry the weight and balance the moments)")
+    return result

@@ -1,0 +1,1 @@
+"""Numerical methods: NLP solution (IPOPT), transcription, continuation, re-simulation."""

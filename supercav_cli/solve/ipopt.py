@@ -1,0 +1,74 @@
+"""A thin, reusable wrapper around CasADi's IPOPT interface.
+
+Build a solver once (``NlpSolver``), then call it many times with new bounds, parameters and
+initial guesses: continuation re-solves instead of rebuilding.
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+SUCCESS_STATUSES = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
+
+
+@dataclass
+class NlpResult:
+    x: np.ndarray
+    objective: float
+    status: str
+    success: bool
+    iterations: int
+    wall_time: float
+    g: np.ndarray
+    lam_x: np.ndarray = field(repr=False, default=None)
+    lam_g: np.ndarray = field(repr=False, default=None)
+    timings: dict = field(default_factory=dict)
+
+
+def ipopt_options(tol=1e-8, max_iter=500, max_wall_time=300.0, print_level=0, extra=None):
+    opts = {
+        "ipopt.tol": tol,
+        "ipopt.max_iter": int(max_iter),
+        "ipopt.max_wall_time": float(max_wall_time),
+        "ipopt.print_level": int(print_level),
+        "ipopt.sb": "yes",
+        "print_time": False,
+        "error_on_fail": False,
+    }
+    opts.update(extra or {})
+    return opts
+
+
+class NlpSolver:
+    """IPOPT on a CasADi NLP dict {x, f, g, p}; parameters default to an empty vector."""
+
+    def __init__(self, nlp, options):
+        self.has_p = "p" in nlp and nlp["p"].numel() > 0
+        self.solver = ca.nlpsol("nlp", "ipopt", nlp, options)
+
+    def solve(self, x0, lbx, ubx, lbg, ubg, p=None, lam_x0=None, lam_g0=None):
+        args = dict(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        if self.has_p:
+            args["p"] = p
+        if lam_x0 is not None:
+            args["lam_x0"], args["lam_g0"] = lam_x0, lam_g0
+        start = time.perf_counter()
+        sol = self.solver(**args)
+        wall = time.perf_counter() - start
+        stats = self.solver.stats()
+        status = stats.get("return_status", "unknown")
+        timings = {k: v for k, v in stats.items() if k.startswith("t_wall_")}
+        return NlpResult(
+            x=np.array(sol["x"].full()).ravel(),
+            objective=float(sol["f"]),
+            status=status,
+            success=bool(stats.get("success", False)) and status in SUCCESS_STATUSES,
+            iterations=int(stats.get("iter_count", -1)),
+            wall_time=wall,
+            g=np.array(sol["g"].full()).ravel(),
+            lam_x=np.array(sol["lam_x"].full()).ravel(),
+            lam_g=np.array(sol["lam_g"].full()).ravel(),
+            timings=timings,
+        )
