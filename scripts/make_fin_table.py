@@ -32,7 +32,9 @@ HEADER = """\
 
 
 def main():
-    alpha = np.arange(-30, 31, 1.0)
+    # 1 deg steps where the curves bend (the break angle), coarser beyond
+    fine = np.arange(-6, 7, 1.0)
+    alpha = np.concatenate([[-30, -25, -20, -16, -12, -10, -8], fine, [8, 10, 12, 16, 20, 25, 30]])
     dbar = np.round(np.linspace(0, 1, 11), 3)
     tab = flat_plate_table(alpha, dbar, **PARAMS)
     doc = {
@@ -43,7 +45,7 @@ def main():
         "immersion": dbar.tolist(),
     }
     for key in ("axial", "side", "normal"):
-        doc[key] = np.round(tab[key], 6).tolist()
+        doc[key] = np.round(tab[key], 12).tolist()
     out = Path(__file__).resolve().parents[1] / "configs" / "fin_table.yaml"
     text = yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=120)
     out.write_text(HEADER + text)

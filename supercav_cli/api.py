@@ -66,3 +66,196 @@ def write_trim(path, cfg, model, result, command_line, overwrite=False):
                              "extra_condition": cfg.trim.extra_condition,
                              "residual_force": result.residual_force,
                              "residual_moment": result.residual_moment})
+
+
+# ============================================================================ maneuvers
+import time  # noqa: E402
+from dataclasses import dataclass, field  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import yaml  # noqa: E402
+
+from supercav_cli.config.loader import load_maneuver_config, package_config  # noqa: E402
+from supercav_cli.problem import maneuvers  # noqa: E402
+from supercav_cli.solve.continuation import continuation  # noqa: E402
+from supercav_cli.solve.ocp_solver import OcpSolver  # noqa: E402
+from supercav_cli.solve.transcription import geometric_grid, uniform_grid  # noqa: E402
+from supercav_cli.solve.verify import verify  # noqa: E402
+
+
+class ManeuverNotConverged(Exception):
+    """The final solve failed; ``run`` holds the best iterate (written flagged)."""
+
+    def __init__(self, message, run):
+        super().__init__(message)
+        self.run = run
+
+
+@dataclass
+class ManeuverRun:
+    family: str
+    parameter: str
+    unit: str
+    target: float
+    reached: float
+    solution: object
+    stages: list
+    verification: object
+    trim: object
+    maneuver_config: object
+    wall_time: float
+    build_time: float
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def converged(self):
+        return self.solution.success and abs(self.reached - self.target) < 1e-9
+
+
+def grid_nodes(grid):
+    if grid.nodes is not None:
+        return np.asarray(grid.nodes, float)
+    if grid.spacing == "geometric":
+        return geometric_grid(grid.intervals, grid.ratio)
+    return uniform_grid(grid.intervals)
+
+
+def load_maneuver(family, path=None, overrides=None):
+    path = Path(path) if path is not None else package_config(f"maneuvers/{family}.yaml")
+    return load_maneuver_config(path, overrides)
+
+
+def run_maneuver(cfg, model, mcfg, source, on_stage=None, trim_result=None):
+    """Trim, continuation from the trim guess to the target, verification."""
+    start = time.perf_counter()
+    tr = trim_result or trim(cfg, model)
+    man = maneuvers.BUILDERS[mcfg.family](model, tr, mcfg, source)
+    target = getattr(mcfg, mcfg.family).depth
+    nodes = grid_nodes(mcfg.grid)
+    built = time.perf_counter()
+    solver = OcpSolver(man.ocp, nodes, mcfg.transcription, mcfg.solver.model_dump(),
+                       time_scale=mcfg.final_time.guess)
+    build_time = time.perf_counter() - built
+    first_guess = maneuvers.trim_guess(model, tr, nodes, mcfg.final_time.guess)
+
+    def solve_at(value, base, base_value):
+        man.set_parameter(value)
+        guess = first_guess if base is None else man.adapt_guess(
+            base.time, base.states, base.controls, base_value, value)
+        return solver.solve(*guess)
+
+    c = mcfg.continuation
+    sol, stages, reached = continuation(solve_at, target, 0.0, c.first_step, c.step,
+                                        c.min_step, on_stage)
+    check = verify(model.dynamics, sol.time, sol.states, sol.controls, mcfg.verification.tol)
+    run = ManeuverRun(mcfg.family, man.parameter_name, man.parameter_unit, target, reached, sol,
+                      stages, check, tr, mcfg, time.perf_counter() - start, build_time)
+    if not run.converged:
+        raise ManeuverNotConverged(
+            f"{mcfg.family} to {man.parameter_name} {target:g} {man.parameter_unit} not found: "
+            f"the last step ({stages[-1].value:g} {man.parameter_unit}) ended with IPOPT "
+            f"{sol.status} after {sol.nlp.iterations} iterations; largest violation "
+            f"{sol.max_violation:.3g} in '{sol.worst_group}'; continuation reached "
+            f"{reached:g} {man.parameter_unit}", run)
+    return run
+
+
+def maneuver_summary(model, run):
+    """Key figures of a maneuver run (JSON-serializable)."""
+    sol = run.solution
+    der = trajectory_outputs(model, sol.states, np.vstack([sol.controls, sol.controls[-1:]]))
+    out = der["outputs"]
+    i_t = model.control_index("thrust")
+    summary = {
+        "family": run.family,
+        run.parameter: run.target,
+        "converged": bool(run.converged),
+        "status": sol.status,
+        "duration_s": float(sol.t_final),
+        "peak_thrust_N": float(sol.controls[:, i_t].max()),
+        "peak_alpha_p_deg": float(np.degrees(np.abs(out["alpha_p"]).max())),
+        "alpha_p_critical_deg": float(np.degrees(model.alpha_p_critical)),
+        "contact": bool(np.any(out["h_p"] > 0)),
+        "iterations_final": int(sol.nlp.iterations),
+        "iterations_total": int(sum(s.iterations for s in run.stages)),
+        "continuation_steps": len(run.stages),
+        "solve_time_s": float(sum(s.wall_time for s in run.stages)),
+        "build_time_s": float(run.build_time),
+        "wall_time_s": float(run.wall_time),
+        "objective": float(sol.nlp.objective),
+        "max_constraint_violation": float(sol.max_violation),
+        "verification": run.verification.as_dict(),
+    }
+    if run.family == "dive":
+        summary["final_depth_error_m"] = float(abs(out["depth"][-1] - run.target))
+    return summary, der
+
+
+def write_maneuver(path, cfg, model, run, command_line, overwrite=False):
+    sol = run.solution
+    summary, der = maneuver_summary(model, run)
+    with hdf5.atomic_h5(path, overwrite) as h5:
+        hdf5.write_root_attrs(h5, run.family, command_line, dump_config(cfg), sol.status,
+                              run.converged, {
+                                  "maneuver_config": yaml.safe_dump(
+                                      run.maneuver_config.model_dump(mode="json"),
+                                      sort_keys=False),
+                                  "parameter": run.parameter,
+                                  "parameter_value": run.target,
+                                  "parameter_unit": run.unit})
+        hdf5.write_trajectory(h5, model, sol.time, sol.states, sol.controls, der)
+        h5["controls"].attrs["layout"] = "piecewise constant: value i holds on [time[i], time[i+1])"
+        h5["forces"].attrs["controls"] = "node i uses the control of interval i (last: n-1)"
+        g = h5.create_group("solver")
+        hdf5.write_attrs(g, {"status": sol.status, "converged": run.converged,
+                             "iterations": sol.nlp.iterations,
+                             "objective": sol.nlp.objective, "final_time": sol.t_final,
+                             "wall_time": sol.nlp.wall_time, "build_time": run.build_time,
+                             "total_wall_time": run.wall_time,
+                             "max_constraint_violation": sol.max_violation,
+                             "worst_constraint_group": sol.worst_group,
+                             "cost_time_squared": sol.cost_time,
+                             "cost_rate_integral": sol.cost_rates,
+                             "transcription": run.maneuver_config.transcription,
+                             "intervals": len(sol.controls)})
+        stages = np.array([(s.value, s.success, s.iterations, s.wall_time, s.t_final)
+                           for s in run.stages], float)
+        ds = g.create_dataset("continuation", data=stages)
+        ds.attrs["columns"] = f"{run.parameter}, converged, iterations, wall_time, final_time"
+        ds.attrs["units"] = f"{run.unit}, 1, 1, s, s"
+        g = h5.create_group("verification")
+        hdf5.write_attrs(g, run.verification.as_dict())
+        g.attrs["method"] = "CVODES (BDF, adaptive), piecewise-constant optimal controls"
+        hdf5.write_trajectory_states(g, model, run.verification.states)
+    return summary
+
+
+def not_converged_path(path):
+    path = Path(path)
+    return path.with_name(path.stem + ".not-converged" + path.suffix)
+
+
+def verify_file(path, tol=1e-9):
+    """Re-integrate a stored maneuver with its stored config; returns the figures."""
+    import h5py
+
+    from supercav_cli.config.loader import ConfigError, model_config_from_yaml
+
+    path = Path(path)
+    try:
+        h5 = h5py.File(path, "r")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: file not found") from None
+    except OSError:
+        raise ConfigError(f"{path}: not a readable HDF5 file") from None
+    with h5:
+        if "config" not in h5.attrs or "states" not in h5:
+            raise ConfigError(f"{path}: not a supercav result file (no config or states)")
+        cfg = model_config_from_yaml(h5.attrs["config"], f"{path}[config]")
+        model = VehicleModel(cfg)
+        time_ = h5["time"][()]
+        if len(time_) < 2:
+            raise ConfigError(f"{path}: holds a single point (a trim?), nothing to re-integrate")
+        states = np.column_stack([h5["states"][n][()] for n in model.state_names])
+        controls = np.column_stack([h5["controls"][n][()] for n in model.control_names])
+    return verify(model.dynamics, time_, states, controls, tol)

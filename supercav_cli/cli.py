@@ -35,6 +35,7 @@ def handled_errors():
     """Map the library's exceptions to one-line messages and exit codes (no tracebacks)."""
     from supercav_cli.config import ConfigError
     from supercav_cli.io.hdf5 import OutputError
+    from supercav_cli.api import ManeuverNotConverged
     from supercav_cli.problem.trim import TrimNotFound
 
     try:
@@ -42,6 +43,8 @@ def handled_errors():
     except ConfigError as exc:
         fail(str(exc), EXIT_INPUT)
     except TrimNotFound as exc:
+        fail(str(exc), EXIT_NO_SOLUTION)
+    except ManeuverNotConverged as exc:
         fail(str(exc), EXIT_NO_SOLUTION)
     except OutputError as exc:
         fail(str(exc), EXIT_OUTPUT)
@@ -92,6 +95,126 @@ def trim(
                 text = f"{value:.6g}" if isinstance(value, float) else str(value)
                 typer.echo(f"  {label:<40s} {text:>14s} {unit}")
             typer.echo(f"wrote {output} ({time.perf_counter() - start:.2f} s)")
+
+
+def _progress(quiet, unit, name):
+    def on_stage(stage):
+        if not quiet:
+            mark = "ok " if stage.success else "FAILED"
+            typer.echo(f"  continuation {name} {stage.value:8.3f} {unit}: {mark} {stage.status}, "
+                       f"{stage.iterations} it, {stage.wall_time:.2f} s, T = {stage.t_final:.4f} s",
+                       err=True)
+    return on_stage
+
+
+def _print_summary(summary, path):
+    v = summary["verification"]
+    lines = [
+        f"{summary['family']} {'converged' if summary['converged'] else 'NOT CONVERGED'} "
+        f"({summary['status']})",
+        f"  duration                     {summary['duration_s']:.4f} s",
+    ]
+    if "final_depth_error_m" in summary:
+        lines.append(f"  final depth error            {summary['final_depth_error_m']:.3g} m")
+    lines += [
+        f"  peak thrust                  {summary['peak_thrust_N']:.0f} N",
+        f"  peak alpha_p / critical      {summary['peak_alpha_p_deg']:.3f} / "
+        f"{summary['alpha_p_critical_deg']:.3f} deg"
+        f"{'  (CAVITY CONTACT)' if summary['contact'] else ''}",
+        f"  iterations (final / total)   {summary['iterations_final']} / "
+        f"{summary['iterations_total']} over {summary['continuation_steps']} steps",
+        f"  solve time / NLP build       {summary['solve_time_s']:.2f} s / "
+        f"{summary['build_time_s']:.2f} s",
+        f"  verification (re-simulated)  position {v['max_position_error']:.3g} m, velocity "
+        f"{v['max_velocity_error']:.3g} m/s, attitude {v['max_attitude_error_deg']:.3g} deg, "
+        f"|q| drift {v['quaternion_norm_drift']:.1e}",
+        f"wrote {path}",
+    ]
+    typer.echo("\n".join(lines))
+
+
+@app.command()
+def dive(
+    depth: Optional[float] = typer.Option(None, help="Target depth below the start, m "
+                                          "(maneuver: dive.depth)."),
+    alpha: Optional[float] = typer.Option(None, help="Weight of the control-rate term "
+                                          "(maneuver: cost.rate_weight)."),
+    thrust_fixed: Optional[float] = typer.Option(None, help="Hold the thrust at this fraction "
+                                                 "of its maximum (0 < FRACTION <= 1)."),
+    nodes: Optional[int] = typer.Option(None, help="Number of grid intervals (maneuver: "
+                                        "grid.intervals)."),
+    config: Optional[Path] = ConfigOpt,
+    maneuver: Optional[Path] = typer.Option(None, "--maneuver", "-m", help="Maneuver file. "
+                                            "Default: the shipped configs/maneuvers/dive.yaml."),
+    speed: Optional[float] = typer.Option(None, help="Trim speed, m/s."),
+    output: Path = typer.Option(Path("outputs/dive.h5"), "--output", "-o", help="HDF5 file."),
+    overwrite: bool = typer.Option(False, help="Replace an existing output file."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress or summary."),
+    json_out: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+):
+    """Minimum-time dive from trim to a new depth, ending trimmed (paper Fig. 7-11)."""
+    with handled_errors():
+        import json
+
+        from supercav_cli import api
+        from supercav_cli.config import ConfigError
+        from supercav_cli.io.hdf5 import check_writable
+
+        check_writable(output, overwrite)
+        overrides = {}
+        if depth is not None:
+            overrides["dive.depth"] = (depth, "--depth")
+        if alpha is not None:
+            overrides["cost.rate_weight"] = (alpha, "--alpha")
+        if nodes is not None:
+            overrides["grid.intervals"] = (nodes, "--nodes")
+        cfg, model = api.load_model(config, speed=speed)
+        mcfg, source = api.load_maneuver("dive", maneuver, overrides)
+        if thrust_fixed is not None:
+            if not 0 < thrust_fixed <= 1:
+                raise ConfigError(f"--thrust-fixed: must be a fraction in (0, 1] of the maximum "
+                                  f"thrust (got {thrust_fixed:g})")
+            act = mcfg.actuators.get("thrust")
+            t_max = act.si()[1] if act else model.control_upper[model.control_index("thrust")]
+            mcfg = mcfg.model_copy(update={"fixed_controls": {**mcfg.fixed_controls,
+                                                              "thrust": thrust_fixed * t_max}})
+        if not quiet:
+            typer.echo(f"dive to {mcfg.dive.depth:g} m: trim, continuation, "
+                       f"{mcfg.grid.intervals} intervals ({mcfg.transcription})", err=True)
+        try:
+            run = api.run_maneuver(cfg, model, mcfg, source, _progress(quiet, "m", "depth"))
+        except api.ManeuverNotConverged as exc:
+            bad = api.not_converged_path(output)
+            api.write_maneuver(bad, cfg, model, exc.run, command_line(), overwrite=True)
+            typer.echo(f"supercav: error: {exc}; best iterate written to {bad} (flagged "
+                       f"converged = false)", err=True)
+            raise typer.Exit(EXIT_NO_SOLUTION)
+        summary = api.write_maneuver(output, cfg, model, run, command_line(), overwrite)
+        if json_out:
+            typer.echo(json.dumps(summary, indent=2))
+        elif not quiet:
+            _print_summary(summary, output)
+
+
+@app.command()
+def verify(
+    file: Path = typer.Argument(..., help="A maneuver HDF5 file written by supercav."),
+    tol: float = typer.Option(1e-9, help="Integrator tolerance (relative and absolute)."),
+    json_out: bool = typer.Option(False, "--json", help="Print the figures as JSON."),
+):
+    """Re-integrate a stored maneuver with its piecewise-constant controls (CVODES)."""
+    with handled_errors():
+        import json
+
+        from supercav_cli import api
+
+        figures = api.verify_file(file, tol).as_dict()
+        if json_out:
+            typer.echo(json.dumps(figures, indent=2))
+        else:
+            typer.echo(f"re-simulation of {file} (CVODES, tol {tol:g}):")
+            for key, value in figures.items():
+                typer.echo(f"  {key:<26s} {value:.4g}")
 
 
 def main():

@@ -212,3 +212,37 @@ def load_model_config(path=None, speed=None, sigma=None):
 def dump_config(config):
     """The fully resolved config as YAML text (stored in every output file)."""
     return yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False, width=100)
+
+
+# ----------------------------------------------------------------------------- maneuvers
+def load_maneuver_config(path, overrides=None):
+    """A maneuver YAML file validated against schema.Maneuver.
+
+    ``overrides`` maps dotted field paths to (value, option name), e.g.
+    {"dive.depth": (50.0, "--depth")}: the value replaces the file's, and an invalid one is
+    reported against the command-line option.
+    """
+    from supercav_cli.config.schema import Maneuver
+
+    path = Path(path)
+    data, lines = read_yaml(path)
+    named = {}
+    for dotted, (value, option) in (overrides or {}).items():
+        keys = dotted.split(".")
+        node = data
+        for k in keys[:-1]:
+            if not isinstance(node.get(k), dict):
+                node[k] = {}
+            node = node[k]
+        node[keys[-1]] = value
+        named[tuple(keys)] = option
+    return validate(Maneuver, data, path, lines, overrides=named), path
+
+
+def model_config_from_yaml(text, source):
+    """A ModelConfig from the resolved YAML stored in a result file."""
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError:
+        raise ConfigError(f"{source}: stored config is not valid YAML") from None
+    return validate(ModelConfig, data, source, {})

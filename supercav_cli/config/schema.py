@@ -82,6 +82,9 @@ class FinCoefficients(Strict):
     model: Literal["table", "linear"] = "table"
     table: str | FinTable | None = None  # a file path (resolved at load time) or inline
     linear: LinearFinModel | None = None
+    # singular values of the spline coefficients below this (relative) are dropped: see
+    # TableFinCoefficients; raise it (e.g. 1e-6) to speed up a noisy measured table
+    rank_tolerance: Annotated[float, Field(gt=0, lt=1)] = 1e-10
 
     @model_validator(mode="after")
     def _has_data(self):
@@ -218,3 +221,142 @@ class ModelConfig(Strict):
         hi = np.array([v[1] for v in lims], float)
         rate = np.array([np.inf if v[2] is None else v[2] for v in lims], float)
         return lo, hi, rate
+
+
+# ============================================================================ maneuvers
+class QuantityBound(Strict):
+    """Bounds on a named quantity (a state, a control, or a derived one such as alpha_p or
+    depth); angles may be given in degrees with min_deg/max_deg."""
+
+    quantity: str
+    min: Finite | None = None
+    max: Finite | None = None
+    min_deg: Finite | None = None
+    max_deg: Finite | None = None
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        if (self.min is not None or self.max is not None) and (
+                self.min_deg is not None or self.max_deg is not None):
+            raise ValueError("give min/max or min_deg/max_deg, not both")
+        lo, hi = self.si()
+        if lo == -math.inf and hi == math.inf:
+            raise ValueError("needs a min or a max")
+        if lo > hi:
+            raise ValueError(f"min {lo:g} is above max {hi:g}")
+        return self
+
+    def si(self):
+        if self.min_deg is not None or self.max_deg is not None:
+            lo = -math.inf if self.min_deg is None else math.radians(self.min_deg)
+            hi = math.inf if self.max_deg is None else math.radians(self.max_deg)
+            return lo, hi
+        return (-math.inf if self.min is None else self.min,
+                math.inf if self.max is None else self.max)
+
+
+class EventBound(QuantityBound):
+    s: Annotated[float, Field(ge=0, le=1)]  # normalized time t / T of the event
+
+
+class Grid(Strict):
+    intervals: Annotated[int, Field(ge=2, le=20000)] = 80
+    spacing: Literal["uniform", "geometric"] = "uniform"
+    ratio: Positive = 1.0  # geometric: each step is ratio x the previous one
+    nodes: list[Finite] | None = None  # explicit normalized nodes 0 = s_0 < ... < s_n = 1
+
+    @field_validator("nodes")
+    @classmethod
+    def _nodes(cls, nodes):
+        if nodes is None:
+            return nodes
+        if len(nodes) < 3:
+            raise ValueError("needs at least 3 nodes")
+        if abs(nodes[0]) > 1e-12 or abs(nodes[-1] - 1) > 1e-12:
+            raise ValueError("must start at 0 and end at 1")
+        if any(b <= a for a, b in zip(nodes, nodes[1:])):
+            raise ValueError("must be strictly increasing")
+        return nodes
+
+
+class FinalTime(Strict):
+    min: Positive = 0.1  # s
+    max: Positive = 60.0  # s
+    guess: Positive = 1.0  # s, used with the trim guess
+
+    @model_validator(mode="after")
+    def _order(self):
+        if self.min > self.max:
+            raise ValueError(f"min {self.min:g} is above max {self.max:g}")
+        return self
+
+
+class Cost(Strict):
+    """J = time_weight * T^2 + rate_weight * integral of the normalized control rates squared."""
+
+    time_weight: NonNegative = 1.0
+    rate_weight: NonNegative = 0.01  # the paper's alpha = 1/100
+
+
+class Continuation(Strict):
+    first_step: Positive  # size of the first step from trim (m for dives, deg for turns)
+    step: Positive  # size of the following steps
+    min_step: Positive  # give up when a failed step has been halved below this
+
+    @model_validator(mode="after")
+    def _order(self):
+        if self.min_step > min(self.first_step, self.step):
+            raise ValueError("min_step must not exceed first_step and step")
+        return self
+
+
+class NoContact(Strict):
+    """Keep the afterbody off the cavity wall (off by default, as in the paper).
+
+    clearance: transom immersion h_p <= -margin (m); with margin >= planing.activation_width
+               the planing force is exactly zero along the whole trajectory.
+    angle:     alpha_p <= alpha_p_critical - margin_deg.
+    """
+
+    enabled: bool = False
+    kind: Literal["clearance", "angle"] = "clearance"
+    margin: NonNegative = 0.002  # m, for kind 'clearance'
+    margin_deg: NonNegative = 0.0  # for kind 'angle'
+
+
+class DiveTarget(Strict):
+    depth: Positive = 50.0  # m below the start
+
+
+class Verification(Strict):
+    tol: Positive = 1e-9  # relative and absolute tolerance of the CVODES re-integration
+
+
+class Maneuver(Strict):
+    family: Literal["dive"]
+    description: str = ""
+    grid: Grid = Grid()
+    transcription: Literal["midpoint", "trapezoidal"] = "midpoint"
+    final_time: FinalTime = FinalTime()
+    cost: Cost = Cost()
+    actuators: dict[str, Actuator] = {}  # override the vehicle's limits for this maneuver
+    fixed_controls: dict[str, Finite] = {}  # SI values held constant over the maneuver
+    state_bounds: dict[str, tuple[Finite, Finite]] = {}  # path bounds on states (SI)
+    path: list[QuantityBound] = []
+    events: list[EventBound] = []
+    integrals: list[QuantityBound] = []
+    terminal: list[QuantityBound] = []
+    no_contact: NoContact = NoContact()
+    dive: DiveTarget | None = None
+    continuation: Continuation
+    solver: IpoptOptions = IpoptOptions(tol=1e-8, max_iter=1000)
+    verification: Verification = Verification()
+
+    @model_validator(mode="after")
+    def _family_section(self):
+        if self.family == "dive" and self.dive is None:
+            raise ValueError("family 'dive' needs a 'dive' section (depth)")
+        for name, (lo, hi) in self.state_bounds.items():
+            if lo > hi:
+                raise ValueError(f"state_bounds.{name}: min {lo:g} is above max {hi:g}")
+        return self

@@ -92,6 +92,12 @@ def write_trajectory(h5, model, time, states, controls, derived, extra_outputs=N
         _dataset(g, name, arr, units)
 
 
+def write_trajectory_states(group, model, states):
+    g = group.create_group("states")
+    for i, name in enumerate(model.state_names):
+        _dataset(g, name, states[:, i], STATE_UNITS[i])
+
+
 def write_root_attrs(h5, kind, command_line, config_yaml, status, converged, extra=None):
     h5.attrs["supercav_version"] = __version__
     h5.attrs["kind"] = kind

@@ -86,30 +86,78 @@ class LinearFinCoefficients:
         return dbar * self.axial, 0 * alpha, dbar * self.normal_slope * alpha
 
 
-class TableFinCoefficients:
-    """Tabulated C_axial, C_side, C_normal(alpha, dbar), interpolated by cubic B-splines.
+class PiecewiseCubic:
+    """A 1-D cubic spline in piecewise-polynomial form, evaluable on SX, MX and numbers.
 
-    A B-spline (not linear interpolation) keeps the second derivatives that IPOPT uses
-    continuous. alpha is held inside the table range: beyond it the spline would extrapolate
-    a cubic, which is not data.
+    The span's coefficients are selected with step functions (ca.pw_const) whose derivatives
+    vanish, so the derivative graphs IPOPT needs contain only the short Horner polynomial; in
+    B-spline-basis form the same spline made the whole vehicle model ten times larger.
+    Comparisons are shared by the five selections through CasADi's common-subexpression pass.
     """
 
-    def __init__(self, alpha_rad, dbar, axial, side, normal):
-        grid = [list(map(float, alpha_rad)), list(map(float, dbar))]
+    def __init__(self, knots, coefficients, degree=3):
+        from scipy.interpolate import PPoly
+
+        pp = PPoly.from_spline((np.asarray(knots, float), np.asarray(coefficients, float), degree))
+        keep = np.diff(pp.x) > 0  # drop the zero-length spans of repeated end knots
+        starts = pp.x[:-1][keep]
+        self.interior = [float(v) for v in starts[1:]]
+        self.starts = starts
+        self.coefs = [row[keep] for row in pp.c]  # highest power first
+
+    def _select(self, x, values):
+        """values[k] on span k: a sum of steps (what ca.pw_const does, but also for MX)."""
+        out = float(values[0])
+        for k, t in enumerate(self.interior):
+            jump = float(values[k + 1] - values[k])
+            if jump != 0.0:
+                out = out + jump * (x >= t)
+        return out
+
+    def __call__(self, x):
+        dx = x - self._select(x, self.starts)
+        value = 0
+        for row in self.coefs:
+            value = value * dx + self._select(x, row)
+        return value
+
+
+class TableFinCoefficients:
+    """Tabulated C_axial, C_side, C_normal(alpha, dbar), interpolated by bicubic splines.
+
+    A cubic spline (not linear interpolation) keeps the second derivatives that IPOPT uses
+    continuous. The spline passes through every table value (scipy's not-a-knot fit); alpha is
+    held inside the table range, where beyond it the spline would extrapolate a cubic.
+    The coefficient matrix is factored, C = sum_r a_r b_r^T, keeping singular values above
+    ``rank_tolerance`` times the largest (default 1e-10: exact to the table's precision); a
+    table of rank r costs r products of 1-D splines (the default table has rank 1).
+    """
+
+    def __init__(self, alpha_rad, dbar, axial, side, normal, rank_tolerance=1e-10):
+        from scipy.interpolate import RectBivariateSpline
+
         self.alpha_range = (float(alpha_rad[0]), float(alpha_rad[-1]))
-
-        def spline(name, values):
-            # casadi expects the first grid dimension to vary fastest (Fortran order)
-            return ca.interpolant(name, "bspline", grid, np.asarray(values, float).ravel(order="F"))
-
-        self._axial = spline("fin_axial", axial)
-        self._side = spline("fin_side", side)
-        self._normal = spline("fin_normal", normal)
+        self.terms = {}
+        for name, values in (("axial", axial), ("side", side), ("normal", normal)):
+            values = np.asarray(values, float)
+            if not np.any(values):
+                self.terms[name] = []  # an all-zero table costs nothing
+                continue
+            tx, ty, c = RectBivariateSpline(alpha_rad, dbar, values, kx=3, ky=3, s=0).tck
+            c = c.reshape(len(tx) - 4, len(ty) - 4)
+            u_, s_, vt = np.linalg.svd(c, full_matrices=False)
+            self.terms[name] = [(PiecewiseCubic(tx, u_[:, r] * s_[r]), PiecewiseCubic(ty, vt[r]))
+                                for r in range(len(s_)) if s_[r] > rank_tolerance * s_[0]]
 
     def __call__(self, alpha, dbar):
         a = ca.fmin(ca.fmax(alpha, self.alpha_range[0]), self.alpha_range[1])
-        x = ca.vertcat(a, dbar)
-        return self._axial(x), self._side(x), self._normal(x)
+        out = []
+        for name in ("axial", "side", "normal"):
+            value = 0 * a
+            for fa, fd in self.terms[name]:
+                value = value + fa(a) * fd(dbar)
+            out.append(value)
+        return tuple(out)
 
 
 def flat_plate_table(alpha_deg, dbar, slope_small, slope_large, break_deg, axial):

@@ -98,7 +98,7 @@ class VehicleModel:
         t = cfg.table
         side = t.side if t.side is not None else np.zeros((len(t.alpha_deg), len(t.immersion)))
         return fins.TableFinCoefficients(np.radians(t.alpha_deg), t.immersion, t.axial, side,
-                                         t.normal)
+                                         t.normal, cfg.rank_tolerance)
 
     # ------------------------------------------------------------------ physics
     def control_index(self, name):
@@ -162,16 +162,18 @@ class VehicleModel:
         moment = sum(ld["moment"].values(), ca.DM.zeros(3))
         inertia = ca.DM(self.inertia)
         v_dot = force / self.mass - ca.cross(omega, v)
-        omega_dot = ca.solve(inertia, moment - ca.cross(omega, inertia @ omega))
+        omega_dot = ca.DM(np.linalg.inv(self.inertia)) @ (moment - ca.cross(omega, inertia @ omega))
         r_dot = rotation_matrix(q4) @ v
         return ca.vertcat(v_dot, omega_dot, r_dot, quaternion_rate(q4, omega))
 
     # ------------------------------------------------------------------ CasADi functions
     def _build_functions(self):
-        y = ca.MX.sym("y", len(STATE_NAMES))
-        u = ca.MX.sym("u", len(self.control_names))
-        self.dynamics = ca.Function("dynamics", [y, u], [self.derivative(y, u)], ["y", "u"],
-                                    ["ydot"])
+        # The physics is scalar code: build it as SX, with common subexpressions merged
+        # (the fin-table span selections share their comparisons), for fast derivatives.
+        y = ca.SX.sym("y", len(STATE_NAMES))
+        u = ca.SX.sym("u", len(self.control_names))
+        self.dynamics = ca.Function("dynamics", [y, u], [ca.cse(self.derivative(y, u))],
+                                    ["y", "u"], ["ydot"])
         ld = self.loads(y, u)
         names = list(ld["force"])
         self.component_names = tuple(names)

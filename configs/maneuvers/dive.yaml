@@ -1,0 +1,34 @@
+# Minimum-time dive (paper section 4, Fig. 7-11): from trim at 85 m/s back to the same trim
+# state (body velocities, level attitude, zero rates) at a new depth, controls back to trim.
+family: dive
+description: minimum-time dive to a new depth, ending trimmed
+grid:
+  intervals: 80          # paper: 80 uniform intervals
+  spacing: uniform
+transcription: midpoint  # the paper's reference scheme (alternative: trapezoidal)
+final_time: {min: 0.2, max: 30.0, guess: 1.0}   # s
+cost:
+  time_weight: 1.0       # J = T^2 + alpha * integral |du/dt / range|^2 dt   (paper eq. 51)
+  rate_weight: 0.01      # alpha = 1/100 (paper); rates normalized by each control's range
+# The paper's thrust range; other limits come from the vehicle's actuators (configs/torpedo.yaml).
+actuators:
+  thrust: {min: 0.0, max: 33000.0, rate: 20000.0}
+fixed_controls: {}       # e.g. {thrust: 16500.0}  (--thrust-fixed 0.5)
+state_bounds:
+  u: [40.0, 200.0]       # m/s, keep the vehicle in the supercavitating speed range
+path: []                 # e.g. [{quantity: depth, max: 60.0}]
+events: []               # e.g. [{s: 0.5, quantity: depth, min: 10.0}]
+integrals: []            # e.g. [{quantity: thrust, max: 60000.0}]  (impulse, N s)
+terminal: []
+# Keep the afterbody off the cavity wall: transom immersion h_p <= -2 mm, so the planing force
+# is exactly zero (activation width 1 mm). The paper leaves this off and its dives happen not to
+# touch; with this model the unconstrained minimum-time dive does plane on the wall
+# (peak alpha_p 2.0 deg > critical 1.71 deg at 20 m), so the shipped dive asks for no contact.
+no_contact: {enabled: true, kind: clearance, margin: 0.002}
+dive:
+  depth: 50.0            # m (--depth)
+# Continuation (paper): the trim is the first guess, each solved dive seeds a deeper one.
+# A failed step is retried with half the step down to min_step.
+continuation: {first_step: 5.0, step: 10.0, min_step: 0.3}
+solver: {tol: 1.0e-8, max_iter: 1000, max_wall_time: 300.0, print_level: 0}
+verification: {tol: 1.0e-9}

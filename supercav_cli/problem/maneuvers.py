@@ -1,0 +1,177 @@
+"""Maneuver families as optimal control problems built from the vehicle model and a trim.
+
+A builder returns a ``Maneuver``: the OCP, a function that sets the family parameter (depth)
+on it, and one that turns a solution for one parameter value into a guess for another.
+"""
+
+from dataclasses import dataclass
+from typing import Callable
+
+import casadi as ca
+import numpy as np
+
+from supercav_cli.config.loader import ConfigError
+from supercav_cli.model.vehicle import STATE_SCALES
+from supercav_cli.problem.ocp import Constraint, EventConstraint, OptimalControlProblem
+from supercav_cli.problem.quantities import quantity_function, quantity_names
+
+
+@dataclass
+class Maneuver:
+    ocp: OptimalControlProblem
+    set_parameter: Callable  # value -> None, edits ocp in place
+    adapt_guess: Callable  # (times, states, controls, from_value, to_value) -> (T, Y, U)
+    parameter_name: str
+    parameter_unit: str
+
+
+def _controls_for(model, mcfg, source):
+    """Control bounds and rates: vehicle actuators, overridden by the maneuver's."""
+    lo, hi, rate = (np.array(a, float) for a in (model.control_lower, model.control_upper,
+                                                 model.control_rate))
+    for name, act in mcfg.actuators.items():
+        if name not in model.control_names:
+            raise ConfigError(f"{source}: actuators.{name}: unknown control (known: "
+                              f"{', '.join(model.control_names)})")
+        i = model.control_index(name)
+        lo[i], hi[i], r = act.si()
+        rate[i] = np.inf if r is None else r
+    return lo, hi, rate
+
+
+def _trim_guess(model, trim, nodes, t_final, n):
+    """Constant trim states flying straight ahead; controls at trim."""
+    times = nodes * t_final
+    states = np.tile(trim.state, (n + 1, 1))
+    v_inertial = np.array([trim.speed * np.cos(trim.heading), trim.speed * np.sin(trim.heading)])
+    states[:, 6] = times * v_inertial[0]
+    states[:, 7] = times * v_inertial[1]
+    return t_final, states, np.tile(trim.controls, (n, 1))
+
+
+def _constraints(model, mcfg, source):
+    """Path, event, integral and extra terminal constraints declared in the YAML file."""
+    known = quantity_names(model)
+    y, u = ca.MX.sym("y", model.n_states), ca.MX.sym("u", model.n_controls)
+    t, p = ca.MX.sym("T"), ca.MX.sym("p", 0)
+    out = {"path": [], "events": [], "integrals": [], "terminal": []}
+    for section in out:
+        for k, b in enumerate(getattr(mcfg, section)):
+            if b.quantity not in known:
+                raise ConfigError(f"{source}: {section}.{k}.quantity: unknown quantity "
+                                  f"'{b.quantity}' (known: {', '.join(known)})")
+            fq = quantity_function(model, b.quantity)
+            lo, hi = (np.array([v]) for v in b.si())
+            name = f"{section}:{b.quantity}:{k}"
+            if section == "events":
+                fn = ca.Function(name, [y, p], [fq(y, ca.DM.zeros(model.n_controls))])
+                out[section].append(EventConstraint(name, fn, lo, hi, s=b.s))
+            elif section == "terminal":
+                fn = ca.Function(name, [y, u, t, p], [fq(y, u)])
+                out[section].append(Constraint(name, fn, lo, hi))
+            else:
+                fn = ca.Function(name, [y, u, p], [fq(y, u)])
+                out[section].append(Constraint(name, fn, lo, hi))
+    nc = mcfg.no_contact
+    if nc.enabled:
+        quantity = "h_p" if nc.kind == "clearance" else "alpha_p"
+        limit = -nc.margin if nc.kind == "clearance" else \
+            model.alpha_p_critical - np.radians(nc.margin_deg)
+        fq = quantity_function(model, quantity)
+        fn = ca.Function("no_contact", [y, u, p], [fq(y, u)])
+        out["path"].append(Constraint("no_contact", fn, np.array([-np.inf]), np.array([limit])))
+    return out
+
+
+def base_problem(model, trim, mcfg, source):
+    """The parts every family shares: trim start, bounds, cost, declared constraints."""
+    lo, hi, rate = _controls_for(model, mcfg, source)
+    ny = model.n_states
+    control_before = np.array(trim.controls, float)
+    rate_weights = np.ones(model.n_controls)
+    for name, value in mcfg.fixed_controls.items():
+        if name not in model.control_names:
+            raise ConfigError(f"{source}: fixed_controls.{name}: unknown control (known: "
+                              f"{', '.join(model.control_names)})")
+        i = model.control_index(name)
+        if not lo[i] <= value <= hi[i]:
+            raise ConfigError(f"{source}: fixed_controls.{name}: {value:g} is outside the "
+                              f"bounds [{lo[i]:g}, {hi[i]:g}]")
+        lo[i] = hi[i] = value
+        rate[i] = np.inf  # a held control has no rate; nor does it enter the rate cost
+        rate_weights[i] = 0.0
+        control_before[i] = value
+    state_lower, state_upper = np.full(ny, -np.inf), np.full(ny, np.inf)
+    for name, (a, b) in mcfg.state_bounds.items():
+        if name not in model.state_names:
+            raise ConfigError(f"{source}: state_bounds.{name}: unknown state (known: "
+                              f"{', '.join(model.state_names)})")
+        i = model.state_names.index(name)
+        state_lower[i], state_upper[i] = a, b
+    for i, name in enumerate(model.state_names):
+        if not state_lower[i] <= trim.state[i] <= state_upper[i]:
+            raise ConfigError(f"{source}: state_bounds.{name}: the initial trim value "
+                              f"{trim.state[i]:g} lies outside [{state_lower[i]:g}, "
+                              f"{state_upper[i]:g}]")
+    for i, name in enumerate(model.control_names):
+        if not lo[i] <= trim.controls[i] <= hi[i] and name not in mcfg.fixed_controls:
+            raise ConfigError(f"{source}: actuators.{name}: the trim value "
+                              f"{trim.controls[i]:g} lies outside [{lo[i]:g}, {hi[i]:g}]")
+    cons = _constraints(model, mcfg, source)
+    # the last interval returns to trim, except for held controls
+    term_lo = np.where(rate_weights > 0, trim.controls, lo)
+    term_hi = np.where(rate_weights > 0, trim.controls, hi)
+    ocp = OptimalControlProblem(
+        dynamics=model.dynamics,
+        state_names=model.state_names,
+        control_names=model.control_names,
+        state_scale=np.array(STATE_SCALES),
+        control_scale=model.control_scales(),
+        control_lower=lo, control_upper=hi, control_rate=rate,
+        initial_lower=trim.state.copy(), initial_upper=trim.state.copy(),
+        terminal_lower=np.full(ny, -np.inf), terminal_upper=np.full(ny, np.inf),
+        final_time=(mcfg.final_time.min, mcfg.final_time.max),
+        state_lower=state_lower, state_upper=state_upper,
+        control_before=control_before,
+        terminal_control_lower=term_lo, terminal_control_upper=term_hi,
+        time_weight=mcfg.cost.time_weight, rate_weight=mcfg.cost.rate_weight,
+        rate_weights=rate_weights,
+        **cons,
+    )
+    problems = ocp.check()
+    if problems:
+        raise ConfigError(f"{source}: contradictory bounds: {problems[0]}")
+    return ocp
+
+
+def dive(model, trim, mcfg, source):
+    """Back in the initial trim state (same body velocities, attitude, zero rates) at a new
+    depth; x and y free. Only the vector part of the quaternion is fixed at the end: the
+    midpoint rule conserves |q| exactly, so fixing all four components would over-determine
+    the end point (a redundant constraint IPOPT dislikes)."""
+    ocp = base_problem(model, trim, mcfg, source)
+    end = trim.state
+    for i in (0, 1, 2, 3, 4, 5, 10, 11, 12):  # u v w p q r q1 q2 q3
+        ocp.terminal_lower[i] = ocp.terminal_upper[i] = end[i]
+    ocp.terminal_lower[9] = 0.0  # q0 > 0: the same rotation, not its double cover
+
+    def set_depth(depth):
+        ocp.terminal_lower[8] = ocp.terminal_upper[8] = trim.state[8] - depth
+
+    def adapt(times, states, controls, old, new):
+        if times is None:
+            return None
+        s = states.copy()
+        if old > 0:  # stretch the previous depth profile to the new depth
+            s[:, 8] = trim.state[8] + (states[:, 8] - trim.state[8]) * (new / old)
+        return times[-1], s, controls
+
+    set_depth(mcfg.dive.depth)
+    return Maneuver(ocp, set_depth, adapt, "depth", "m")
+
+
+BUILDERS = {"dive": dive}
+
+
+def trim_guess(model, trim, nodes, t_final):
+    return _trim_guess(model, trim, np.asarray(nodes), t_final, len(nodes) - 1)

@@ -1,0 +1,32 @@
+"""Named scalar quantities of (y, u) that constraints in maneuver YAML files may refer to."""
+
+import casadi as ca
+
+from supercav_cli.model.rotation import euler_321
+
+
+def quantity_names(model):
+    return (list(model.state_names) + list(model.control_names)
+            + ["depth", "speed", "alpha_p", "h_p", "psi", "theta", "phi"])
+
+
+def quantity_function(model, name):
+    """ca.Function (y, u) -> scalar for a named quantity; KeyError for an unknown name."""
+    y = ca.MX.sym("y", model.n_states)
+    u = ca.MX.sym("u", model.n_controls)
+    if name in model.state_names:
+        expr = y[model.state_names.index(name)]
+    elif name in model.control_names:
+        expr = u[model.control_index(name)]
+    elif name == "depth":
+        expr = -y[8]
+    elif name == "speed":
+        expr = ca.norm_2(y[0:3])
+    elif name in ("alpha_p", "h_p"):
+        alpha_p, h_p = model.contact(y, u)
+        expr = alpha_p if name == "alpha_p" else h_p
+    elif name in ("psi", "theta", "phi"):
+        expr = euler_321(y[9:13])[("psi", "theta", "phi").index(name)]
+    else:
+        raise KeyError(name)
+    return ca.Function(name, [y, u], [expr], ["y", "u"], [name])
