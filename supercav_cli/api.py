@@ -125,12 +125,27 @@ def load_maneuver(family, path=None, overrides=None):
     return load_maneuver_config(path, overrides)
 
 
-def run_maneuver(cfg, model, mcfg, source, on_stage=None, trim_result=None):
-    """Trim, continuation from the trim guess to the target, verification."""
+def resample(solution, nodes):
+    """A guess on another grid from a solution: states interpolated at the new nodes, controls
+    sampled at the new interval mid-points (T, states, controls)."""
+    s_old = solution.time / solution.t_final
+    nodes = np.asarray(nodes, float)
+    states = np.column_stack([np.interp(nodes, s_old, solution.states[:, i])
+                              for i in range(solution.states.shape[1])])
+    mids = 0.5 * (nodes[:-1] + nodes[1:])
+    idx = np.clip(np.searchsorted(s_old, mids) - 1, 0, len(solution.controls) - 1)
+    return solution.t_final, states, solution.controls[idx]
+
+
+def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None, seed=None):
+    """Solve the family for each value in turn (the paper's continuation): one NLP build, the
+    trim as the first guess, each solution seeding the next value. Returns a ManeuverRun per
+    value; stops at the first value that does not converge (raising ManeuverNotConverged with
+    the runs so far in ``exc.runs``). ``seed = (value, solution)`` starts the continuation from
+    a known solution (any grid) instead of the trim."""
     start = time.perf_counter()
     tr = trim_result or trim(cfg, model)
     man = maneuvers.BUILDERS[mcfg.family](model, tr, mcfg, source)
-    target = getattr(mcfg, mcfg.family).depth
     nodes = grid_nodes(mcfg.grid)
     built = time.perf_counter()
     solver = OcpSolver(man.ocp, nodes, mcfg.transcription, mcfg.solver.model_dump(),
@@ -145,19 +160,38 @@ def run_maneuver(cfg, model, mcfg, source, on_stage=None, trim_result=None):
         return solver.solve(*guess)
 
     c = mcfg.continuation
-    sol, stages, reached = continuation(solve_at, target, 0.0, c.first_step, c.step,
-                                        c.min_step, on_stage)
-    check = verify(model.dynamics, sol.time, sol.states, sol.controls, mcfg.verification.tol)
-    run = ManeuverRun(mcfg.family, man.parameter_name, man.parameter_unit, target, reached, sol,
-                      stages, check, tr, mcfg, time.perf_counter() - start, build_time)
-    if not run.converged:
-        raise ManeuverNotConverged(
-            f"{mcfg.family} to {man.parameter_name} {target:g} {man.parameter_unit} not found: "
-            f"the last step ({stages[-1].value:g} {man.parameter_unit}) ended with IPOPT "
-            f"{sol.status} after {sol.nlp.iterations} iterations; largest violation "
-            f"{sol.max_violation:.3g} in '{sol.worst_group}'; continuation reached "
-            f"{reached:g} {man.parameter_unit}", run)
-    return run
+    runs, base, base_value = [], None, 0.0
+    if seed is not None:
+        base_value, seed_sol = seed
+        t_s, y_s, u_s = resample(seed_sol, nodes)
+        base = type("Seed", (), {"time": nodes * t_s, "states": y_s, "controls": u_s})()
+    for target in values:
+        t0 = time.perf_counter()
+        sol, stages, reached = continuation(solve_at, target, base_value, c.first_step, c.step,
+                                            c.min_step, on_stage, base=base)
+        check = verify(model.dynamics, sol.time, sol.states, sol.controls,
+                       mcfg.verification.tol)
+        run = ManeuverRun(mcfg.family, man.parameter_name, man.parameter_unit, target, reached,
+                          sol, stages, check, tr, mcfg,
+                          time.perf_counter() - (start if not runs else t0), build_time)
+        if not run.converged:
+            exc = ManeuverNotConverged(
+                f"{mcfg.family} to {man.parameter_name} {target:g} {man.parameter_unit} not "
+                f"found: the last step ({stages[-1].value:g} {man.parameter_unit}) ended with "
+                f"IPOPT {sol.status} after {sol.nlp.iterations} iterations; largest violation "
+                f"{sol.max_violation:.3g} in '{sol.worst_group}'; continuation reached "
+                f"{reached:g} {man.parameter_unit}", run)
+            exc.runs = runs
+            raise exc
+        runs.append(run)
+        base, base_value = sol, target
+    return runs
+
+
+def run_maneuver(cfg, model, mcfg, source, on_stage=None, trim_result=None):
+    """Trim, continuation from the trim guess to the target, verification."""
+    target = getattr(mcfg, mcfg.family).depth
+    return run_family(cfg, model, mcfg, source, [target], on_stage, trim_result)[0]
 
 
 def maneuver_summary(model, run):

@@ -20,11 +20,13 @@ path: []                 # e.g. [{quantity: depth, max: 60.0}]
 events: []               # e.g. [{s: 0.5, quantity: depth, min: 10.0}]
 integrals: []            # e.g. [{quantity: thrust, max: 60000.0}]  (impulse, N s)
 terminal: []
-# Keep the afterbody off the cavity wall: transom immersion h_p <= -2 mm, so the planing force
-# is exactly zero (activation width 1 mm). The paper leaves this off and its dives happen not to
+# Keep the afterbody off the cavity wall: transom immersion h_p <= -1 cm, so the planing force
+# is exactly zero (activation width 1 mm) also between the nodes and in re-simulation (2 mm was
+# not enough: the re-simulated 50 m dive grazed the wall by 1.5 mm). The paper leaves this off
+# and its dives happen not to
 # touch; with this model the unconstrained minimum-time dive does plane on the wall
 # (peak alpha_p 2.0 deg > critical 1.71 deg at 20 m), so the shipped dive asks for no contact.
-no_contact: {enabled: true, kind: clearance, margin: 0.002}
+no_contact: {enabled: true, kind: clearance, margin: 0.01}
 dive:
   depth: 50.0            # m (--depth)
 # Continuation (paper): the trim is the first guess, each solved dive seeds a deeper one.

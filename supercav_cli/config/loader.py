@@ -74,12 +74,15 @@ def _line_of(lines, loc):
 
 def _model_at(model, loc):
     """The pydantic model class whose fields are addressed at ``loc``, or None."""
+    skip = False  # the next part is a key of a dict[str, Model], not a field
     for part in loc:
-        if isinstance(part, int) or model is None:
+        if isinstance(part, int) or model is None or skip:
+            skip = False
             continue
         field = model.model_fields.get(part)
         if field is None:
             return None
+        skip = typing.get_origin(field.annotation) is dict
         model = _find_model(field.annotation)
     return model
 
@@ -116,8 +119,10 @@ def _describe(err, model):
 
 
 def format_validation_error(exc, model, source, lines, prefix=(), overrides=None):
-    """One line for the first error of a pydantic ValidationError."""
-    err = exc.errors()[0]
+    """One line for the first error of a pydantic ValidationError; a misspelt key comes first,
+    since it also explains the 'missing' error of the field it was meant to be."""
+    errors = exc.errors()
+    err = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
     loc = tuple(p for p in err["loc"] if p != "function-after")
     full = prefix + loc
     field = ".".join(str(p) for p in full) or "(top level)"
@@ -146,14 +151,14 @@ def resolve_path(name, base_dir):
 
 
 def _section(value, key, source, lines, base_dir):
-    """A section given inline (mapping) or as a file name: (data, source, lines)."""
+    """A section given inline (mapping) or as a file name: (data, source, lines, prefix)."""
     if isinstance(value, dict):
         sub = {k[1:]: v for k, v in lines.items() if k[:1] == (key,)}
-        return value, source, sub
+        return value, source, sub, (key,)
     if isinstance(value, str):
         path = resolve_path(value, base_dir)
         data, sub_lines = read_yaml(path)
-        return data, path, sub_lines
+        return data, path, sub_lines, ()
     raise ConfigError(f"{source}:{_line_of(lines, (key,))}: {key}: expected a file name or a "
                       f"mapping (got {value!r})")
 
@@ -179,7 +184,7 @@ def load_model_config(path=None, speed=None, sigma=None):
             raise ConfigError(f"{path}:1: {key}: required field is missing")
     base = path.parent
 
-    vdata, vsource, vlines = _section(data["vehicle"], "vehicle", path, lines, base)
+    vdata, vsource, vlines, vprefix = _section(data["vehicle"], "vehicle", path, lines, base)
     vdata = dict(vdata)
     coeffs = vdata.get("fins", {}).get("coefficients") if isinstance(vdata.get("fins"), dict) else None
     if isinstance(coeffs, dict) and isinstance(coeffs.get("table"), str):
@@ -187,14 +192,16 @@ def load_model_config(path=None, speed=None, sigma=None):
         tdata, tlines = read_yaml(tpath)
         table = validate(FinTable, tdata, tpath, tlines)
         vdata["fins"] = {**vdata["fins"], "coefficients": {**coeffs, "table": table.model_dump()}}
-    vehicle = validate(Vehicle, vdata, vsource, vlines)
+    vehicle = validate(Vehicle, vdata, vsource, vlines, prefix=vprefix)
 
-    edata, esource, elines = _section(data["environment"], "environment", path, lines, base)
+    edata, esource, elines, eprefix = _section(data["environment"], "environment", path, lines,
+                                               base)
     overrides = {}
     if sigma is not None:
         edata = {**edata, "cavitation_number": sigma}
-        overrides[("cavitation_number",)] = "--sigma"
-    environment = validate(Environment, edata, esource, elines, overrides=overrides)
+        overrides[eprefix + ("cavitation_number",)] = "--sigma"
+    environment = validate(Environment, edata, esource, elines, prefix=eprefix,
+                           overrides=overrides)
 
     tdata = data.get("trim") or {}
     if not isinstance(tdata, dict):

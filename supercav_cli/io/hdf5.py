@@ -58,7 +58,13 @@ def atomic_h5(path, overwrite=False):
                 os.link(tmp, path)  # atomic and fails if path exists: no race between runs
             except FileExistsError:
                 raise OutputError(f"{path}: file exists; pass --overwrite to replace it") from None
-            os.unlink(tmp)
+            except OSError:  # no hard links on this file system: check, then rename
+                if path.exists():
+                    raise OutputError(f"{path}: file exists; pass --overwrite to replace "
+                                      f"it") from None
+                os.replace(tmp, path)
+            if os.path.exists(tmp):
+                os.unlink(tmp)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)

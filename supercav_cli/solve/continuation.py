@@ -16,16 +16,18 @@ class Stage:
     t_final: float
 
 
-def continuation(solve_at, target, start, first_step, step, min_step, on_stage=None):
+def continuation(solve_at, target, start, first_step, step, min_step, on_stage=None,
+                 base=None):
     """March the family parameter from ``start`` (solved, e.g. the trim) to ``target``.
 
     ``solve_at(value, base_solution, base_value)`` returns a solution for ``value`` starting
     from the last converged one (None at the start). Returns (last solution, stages,
-    reached value); the last solution is the target's when it converged.
+    reached value); the last solution is the target's when it converged. ``base`` is a solution
+    at ``start`` to continue from (None: start from the problem's own first guess).
     """
     stages = []
-    done, base = start, None
-    size = first_step
+    done = start
+    size = first_step if base is None else step
     direction = 1.0 if target >= start else -1.0
     last = None
     while True:

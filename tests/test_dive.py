@@ -1,0 +1,239 @@
+"""Optimal dives (issue 3): continuation from trim, end conditions, the paper's trends,
+re-simulation, grid refinement, and failure handling.
+
+The families are solved once per module with the library API (one NLP build per family)."""
+
+import hashlib
+import json
+import math
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+import yaml
+
+from supercav_cli import api
+from supercav_cli.config.loader import package_config
+from supercav_cli.model.vehicle import trajectory_outputs
+
+DEPTHS = [5.0, 10.0, 20.0, 30.0, 40.0, 50.0]
+T_MAX = 33000.0
+
+
+@pytest.fixture(scope="module")
+def setup():
+    cfg, model = api.load_model()
+    tr = api.trim(cfg, model)
+    mcfg, src = api.load_maneuver("dive")
+    return cfg, model, tr, mcfg, src
+
+
+@pytest.fixture(scope="module")
+def free_dives(setup):
+    cfg, model, tr, mcfg, src = setup
+    return api.run_family(cfg, model, mcfg, src, DEPTHS, trim_result=tr)
+
+
+@pytest.fixture(scope="module")
+def fixed_dives(setup):
+    cfg, model, tr, mcfg, src = setup
+    fixed = mcfg.model_copy(update={"fixed_controls": {"thrust": 0.5 * T_MAX}})
+    return api.run_family(cfg, model, fixed, src, DEPTHS, trim_result=tr)
+
+
+def test_free_dives_converge_and_end_in_trim_at_depth(setup, free_dives):
+    _, model, tr, _, _ = setup
+    assert [r.target for r in free_dives] == DEPTHS
+    for run in free_dives:
+        sol = run.solution
+        assert run.converged, (run.target, sol.status)
+        end = sol.states[-1]
+        # body velocities and rates back to trim, attitude back to the trim attitude
+        np.testing.assert_allclose(end[0:6], tr.state[0:6], atol=1e-6)
+        np.testing.assert_allclose(end[9:13], tr.state[9:13], atol=1e-6)
+        assert -end[8] == pytest.approx(run.target, abs=1e-6)  # depth = -z
+        # the start is the trim state, the last control interval is the trim control
+        np.testing.assert_allclose(sol.states[0], tr.state, atol=1e-9)
+        np.testing.assert_allclose(sol.controls[-1], tr.controls, rtol=1e-6, atol=1e-6)
+        # every constraint row holds to the solver tolerance
+        assert sol.max_violation < 1e-6
+
+
+def test_dive_duration_grows_with_depth(free_dives):
+    durations = [r.solution.t_final for r in free_dives]
+    print("free-thrust dive durations (s):", dict(zip(DEPTHS, np.round(durations, 4))))
+    assert all(b > a for a, b in zip(durations, durations[1:])), durations
+
+
+def test_fixed_thrust_dives_are_slower(free_dives, fixed_dives):
+    # paper Fig. 8: controlling the thrust allows faster dives
+    for free, fixed in zip(free_dives, fixed_dives):
+        assert fixed.converged
+        np.testing.assert_allclose(fixed.solution.controls[:, 0], 0.5 * T_MAX)
+        print(f"depth {free.target:4.0f} m: free {free.solution.t_final:.4f} s, "
+              f"fixed {fixed.solution.t_final:.4f} s")
+        assert fixed.solution.t_final > free.solution.t_final
+
+
+def test_free_thrust_saturates_in_deep_dive(setup, free_dives):
+    # paper Fig. 9: full thrust is needed during part of the 50 m dive, not for 5 m
+    deep, shallow = free_dives[-1].solution, free_dives[0].solution
+    assert deep.controls[:, 0].max() == pytest.approx(T_MAX, rel=1e-4)
+    assert shallow.controls[:, 0].max() < 0.95 * T_MAX
+
+
+def test_dive_is_symmetric_rudders_stay_at_zero(setup, free_dives):
+    _, model, _, _, _ = setup
+    i2, i4 = model.control_index("rudder_2"), model.control_index("rudder_4")
+    for run in free_dives:
+        sol = run.solution
+        assert np.abs(sol.controls[:, [i2, i4]]).max() < 1e-7
+        # no sideslip, roll or yaw: v, p, r, y, q1, q3 stay at zero
+        assert np.abs(sol.states[:, [1, 3, 5, 7, 10, 12]]).max() < 1e-6
+
+
+def test_dives_do_not_touch_the_cavity(setup, free_dives, fixed_dives):
+    _, model, _, _, _ = setup
+    for run in free_dives + fixed_dives:
+        sol = run.solution
+        u_nodes = np.vstack([sol.controls, sol.controls[-1:]])
+        out = trajectory_outputs(model, sol.states, u_nodes)
+        assert out["outputs"]["h_p"].max() < 0  # transom clear of the wall at every node
+        assert np.abs(out["outputs"]["alpha_p"]).max() < model.alpha_p_critical
+        np.testing.assert_array_equal(out["forces"]["planing"], 0.0)
+        # and along the re-simulated trajectory too
+        resim = trajectory_outputs(model, run.verification.states, u_nodes)
+        assert resim["outputs"]["h_p"].max() < 0
+
+
+def test_verification_error_is_small(free_dives):
+    for run in free_dives:
+        v = run.verification
+        print(f"depth {run.target:4.0f} m: {v.as_dict()}")
+        assert v.max_position_error < 0.5
+        assert v.max_velocity_error < 1.0
+        assert v.max_attitude_error_deg < 1.0
+        # the midpoint rule conserves |q| exactly (quadratic invariant)
+        assert v.quaternion_norm_drift < 1e-10
+
+
+def test_larger_alpha_gives_longer_dive(setup, free_dives):
+    # paper Fig. 11: a larger weight on the control rates, a longer 50 m dive
+    cfg, model, tr, mcfg, src = setup
+    base = free_dives[-1]
+    durations = {0.01: base.solution.t_final}
+    for alpha in (0.1, 1.0):
+        m = mcfg.model_copy(update={"cost": mcfg.cost.model_copy(update={"rate_weight": alpha})})
+        run = api.run_family(cfg, model, m, src, [50.0], trim_result=tr,
+                             seed=(50.0, base.solution))[0]
+        assert run.converged
+        durations[alpha] = run.solution.t_final
+    print("50 m dive duration vs alpha:", durations)
+    values = [durations[a] for a in sorted(durations)]
+    assert all(b > a for a, b in zip(values, values[1:])), durations
+
+
+def test_verification_error_shrinks_with_grid(setup, free_dives):
+    cfg, model, tr, mcfg, src = setup
+    base = free_dives[1]  # 10 m
+    errors = {}
+    for n in (80, 160, 320):
+        m = mcfg.model_copy(update={"grid": mcfg.grid.model_copy(update={"intervals": n})})
+        run = base if n == 80 else api.run_family(cfg, model, m, src, [10.0], trim_result=tr,
+                                                  seed=(10.0, base.solution))[0]
+        assert run.converged
+        errors[n] = run.verification.max_position_error
+    orders = [math.log2(errors[a] / errors[b]) for a, b in ((80, 160), (160, 320))]
+    print("position error vs intervals:", errors, "observed orders:", orders)
+    assert errors[80] > errors[160] > errors[320]
+    # the midpoint rule is second order; the observed order must be clearly above first
+    assert min(orders) > 1.5
+
+
+# ----------------------------------------------------------------------------- CLI
+def run_cli(args, cwd):
+    return subprocess.run([sys.executable, "-m", "supercav_cli", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=600)
+
+
+def digest(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def write_maneuver(tmp_path, name, **changes):
+    data = yaml.safe_load(package_config("maneuvers/dive.yaml").read_text())
+    for dotted, value in changes.items():
+        node = data
+        keys = dotted.split(".")
+        for k in keys[:-1]:
+            node = node[k]
+        node[keys[-1]] = value
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_cli_dive_writes_contract_and_json_summary(tmp_path):
+    res = run_cli(["dive", "--depth", "3", "--nodes", "20", "-o", "d.h5", "--json"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    summary = json.loads(res.stdout)
+    assert summary["converged"] and summary["depth"] == 3.0
+    assert summary["final_depth_error_m"] < 1e-6
+    with h5py.File(tmp_path / "d.h5") as h5:
+        assert h5.attrs["converged"] and h5.attrs["solver_status"] == "Solve_Succeeded"
+        assert h5.attrs["command_line"].startswith("supercav dive --depth 3")
+        assert len(h5["time"]) == 21 and len(h5["controls/thrust"]) == 20
+        assert h5["forces/fin_1"].shape == (21, 3)
+        assert h5["outputs/depth"][-1] == pytest.approx(3.0, abs=1e-6)
+        assert h5["solver"].attrs["iterations"] > 0
+        assert "max_position_error" in h5["verification"].attrs
+        for name in ("u", "z", "q0"):
+            assert "units" in h5[f"verification/states/{name}"].attrs
+    res = run_cli(["verify", "d.h5", "--json"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    again = json.loads(res.stdout)
+    assert again["max_position_error"] == pytest.approx(
+        summary["verification"]["max_position_error"], rel=1e-6, abs=1e-9)
+
+
+def test_cli_unachievable_dive_keeps_converged_file(tmp_path):
+    good = run_cli(["dive", "--depth", "3", "--nodes", "20", "-o", "d.h5", "-q"], tmp_path)
+    assert good.returncode == 0, good.stderr
+    before = digest(tmp_path / "d.h5")
+    # 50 m in at most 0.3 s is beyond what the actuators allow
+    bad = write_maneuver(tmp_path, "fast.yaml", **{"final_time.max": 0.3,
+                                                   "solver.max_iter": 40,
+                                                   "continuation.min_step": 5.0})
+    res = run_cli(["dive", "--depth", "50", "--nodes", "20", "-m", str(bad), "-o", "d.h5",
+                   "--overwrite", "-q"], tmp_path)
+    assert res.returncode == 3, res.stderr
+    assert "Traceback" not in res.stderr
+    assert "not found" in res.stderr and "d.not-converged.h5" in res.stderr
+    assert digest(tmp_path / "d.h5") == before  # the converged result is untouched
+    with h5py.File(tmp_path / "d.not-converged.h5") as h5:
+        assert not h5.attrs["converged"]
+        assert h5.attrs["solver_status"] not in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+        assert "states/z" in h5
+
+
+@pytest.mark.parametrize("changes, expected", [
+    ({"state_bounds.u": [90.0, 100.0]}, "state_bounds.u"),
+    ({"final_time.min": 5.0, "final_time.max": 1.0}, "final_time"),
+    ({"actuators.thrust.min": 20000.0}, "actuators.thrust"),
+])
+def test_cli_contradictory_bounds_fail_cleanly(tmp_path, changes, expected):
+    path = write_maneuver(tmp_path, "bad.yaml", **changes)
+    res = run_cli(["dive", "--nodes", "20", "-m", str(path), "-o", "x.h5"], tmp_path)
+    assert res.returncode == 2, res.stderr
+    line = res.stderr.strip()
+    assert len(line.splitlines()) <= 2 and "Traceback" not in line
+    assert "bad.yaml" in line and expected in line
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_cli_bad_thrust_fraction(tmp_path):
+    res = run_cli(["dive", "--thrust-fixed", "1.5", "-o", "x.h5"], tmp_path)
+    assert res.returncode == 2 and "--thrust-fixed" in res.stderr
+    assert not (tmp_path / "x.h5").exists()
