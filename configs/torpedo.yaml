@@ -22,7 +22,7 @@ fins:
     # 'linear': C_normal = immersion * normal_slope * alpha, C_axial = immersion * axial
     model: table
     table: fin_table.yaml
-    linear: {normal_slope: 1.5708, axial: 0.005}
+    linear: {normal_slope: 1.5708, axial: 0.0099}
   # Cruciform fins numbered as seen from behind looking forward (paper Fig. 6). roll_deg is
   # the angle of the span axis from b2 towards b3. A fin's deflection turns it about its own
   # span axis (outward); positive deflection pushes the fin along -f3 (f3 = b1 x span).

@@ -12,7 +12,7 @@ import yaml
 
 from supercav_cli.model.fins import flat_plate_table
 
-PARAMS = {"slope_small": math.pi, "slope_large": math.pi / 2, "break_deg": 3.0, "axial": 0.005}
+PARAMS = {"slope_small": math.pi, "slope_large": math.pi / 2, "break_deg": 3.0, "axial": 0.0099}
 HEADER = """\
 # Fin force coefficients C_axial, C_side, C_normal (alpha, immersion): the DEFAULT table is an
 # APPROXIMATION, not measured data. The paper uses Kirschner et al. (2002) wedge-fin data that
@@ -22,7 +22,12 @@ HEADER = """\
 # shape with linearized supercavitating flat-plate theory on the wetted span:
 #   C_normal = dbar * (k2 a + (k1 - k2) a_b tanh(a / a_b)),  k2 = pi/2 /rad (Tulin's
 #              supercavitating flat plate), k1 = pi /rad below a_b = 3 deg;
-#   C_axial  = dbar * 0.005 (skin friction of both wetted faces, Re ~ 1e7);  C_side = 0.
+#   C_axial  = dbar * 0.0099: skin friction of both wetted faces (~0.005 at Re ~ 1e7) plus the
+#              base and face pressure drag of the wedge (a 3 deg half-angle wedge gives ~0.008
+#              by linearized theory), set so that the trim thrust at 85 m/s (16.54 kN) sits just
+#              above the paper's fixed-thrust level 0.5 T_max = 16.5 kN: a dive that ends in the
+#              trim state needs (drag - thrust) x distance = m g depth, so with a thrust held
+#              above the trim drag no planar dive could end trimmed;  C_side = 0.
 # Coefficients refer to S_fin = span^2 and dynamic pressure at the wetted mid-span point F*.
 # Sign convention: force = q S (-C_axial f1 + C_side f2 - C_normal f3), see model/fins.py.
 # Replace with a measured table of the same layout: rows follow alpha_deg, columns follow

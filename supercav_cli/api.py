@@ -236,6 +236,8 @@ def write_maneuver(path, cfg, model, run, command_line, overwrite=False):
                                       sort_keys=False),
                                   "parameter": run.parameter,
                                   "parameter_value": run.target,
+                                  "parameter_reached": run.reached,
+                                  "last_step_value": run.stages[-1].value,
                                   "parameter_unit": run.unit})
         hdf5.write_trajectory(h5, model, sol.time, sol.states, sol.controls, der)
         h5["controls"].attrs["layout"] = "piecewise constant: value i holds on [time[i], time[i+1])"

@@ -84,14 +84,31 @@ def test_free_thrust_saturates_in_deep_dive(setup, free_dives):
     assert shallow.controls[:, 0].max() < 0.95 * T_MAX
 
 
-def test_dive_is_symmetric_rudders_stay_at_zero(setup, free_dives):
+LATERAL = [1, 3, 5, 7, 10, 12]  # v p r y q1 q3
+
+
+def test_planar_dive_stays_in_the_vertical_plane(setup, free_dives):
+    # the shipped dive holds the rudders (dive.planar); the full 6-DOF re-simulation shows
+    # that the vehicle then really cannot leave the vertical plane
     _, model, _, _, _ = setup
     i2, i4 = model.control_index("rudder_2"), model.control_index("rudder_4")
     for run in free_dives:
-        sol = run.solution
-        assert np.abs(sol.controls[:, [i2, i4]]).max() < 1e-7
-        # no sideslip, roll or yaw: v, p, r, y, q1, q3 stay at zero
-        assert np.abs(sol.states[:, [1, 3, 5, 7, 10, 12]]).max() < 1e-6
+        assert np.abs(run.solution.controls[:, [i2, i4]]).max() < 1e-12
+        assert np.abs(run.verification.states[:, LATERAL]).max() < 1e-6
+
+
+def test_free_rudders_stay_at_zero_by_symmetry(setup):
+    # with the rudders free (planar: false) the optimizer, started from the symmetric trim,
+    # finds the symmetric dive: rudders, sideslip, roll and yaw all stay at zero
+    cfg, model, tr, mcfg, src = setup
+    m = mcfg.model_copy(update={"dive": mcfg.dive.model_copy(update={"planar": False})})
+    run = api.run_family(cfg, model, m, src, [5.0], trim_result=tr)[0]
+    assert run.converged
+    i2, i4 = model.control_index("rudder_2"), model.control_index("rudder_4")
+    print("free-rudder 5 m dive: max |rudder| =",
+          np.abs(run.solution.controls[:, [i2, i4]]).max(), "rad")
+    assert np.abs(run.solution.controls[:, [i2, i4]]).max() < 1e-6
+    assert np.abs(run.solution.states[:, LATERAL]).max() < 1e-6
 
 
 def test_dives_do_not_touch_the_cavity(setup, free_dives, fixed_dives):

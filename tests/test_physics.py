@@ -316,7 +316,7 @@ def test_fin_deflection_sign(model):
 
 def test_default_table_coefficients(model):
     # flat-plate table (configs/fin_table.yaml): C_normal = dbar (k2 a + (k1 - k2) a_b tanh(a/a_b)),
-    # k1 = pi, k2 = pi/2, a_b = 3 deg = 0.0523599 rad, C_axial = 0.005 dbar.
+    # k1 = pi, k2 = pi/2, a_b = 3 deg = 0.0523599 rad, C_axial = 0.0099 dbar.
     # a = 2 deg (a grid point) = 0.0349066 rad, dbar = 1: a/a_b = 2/3, tanh = 0.582783;
     # (pi/2) 0.0349066 + (pi/2) 0.0523599 * 0.582783 = 0.0548311 + 0.0479326 = 0.1027637
     # a = 2.5 deg (between grid points) dbar = 0.55: a/a_b = 5/6, tanh = 0.682247;
@@ -325,11 +325,11 @@ def test_default_table_coefficients(model):
     coeffs = model.fin_coefficients
     c_axial, c_side, c_normal = (float(c) for c in coeffs(math.radians(2.0), 1.0))
     assert c_normal == pytest.approx(0.1027637, abs=2e-6)
-    assert c_axial == pytest.approx(0.005, abs=1e-6)
+    assert c_axial == pytest.approx(0.0099, abs=1e-6)
     assert abs(c_side) < 1e-9
     c_axial, _, c_normal = (float(c) for c in coeffs(math.radians(2.5), 0.55))
     assert c_normal == pytest.approx(0.0685578, rel=1e-3)
-    assert c_axial == pytest.approx(0.00275, rel=1e-3)
+    assert c_axial == pytest.approx(0.0099 * 0.55, rel=1e-3)
     # odd in alpha
     assert float(coeffs(math.radians(-2.5), 0.55)[2]) == pytest.approx(-c_normal, rel=1e-9)
 

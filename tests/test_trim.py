@@ -69,8 +69,8 @@ def test_trim_thrust_balances_drag(model, trim85):
     forces, _, _ = parts(model, trim85)
     drag = -(forces["cavitator"][0] + sum(forces[f][0] for f in FINS))
     assert drag > 0
-    # thrust ~ drag: they differ by the axial weight component m g sin(theta) (~11 N at
-    # theta ~ 0.45 deg), 0.1 % of the thrust
+    # thrust ~ drag: they differ by the axial weight component m g sin(theta) (~23 N at
+    # theta ~ 0.88 deg), 0.14 % of the thrust
     assert thrust == pytest.approx(drag, rel=2e-3)
     # exact axial balance: T - drag + planing_x + m g sin(theta) = 0 (gravity body x = m g sin th)
     assert forces["gravity"][0] == pytest.approx(MG * math.sin(trim85.pitch), rel=1e-9, abs=1e-9)
@@ -78,8 +78,9 @@ def test_trim_thrust_balances_drag(model, trim85):
         0.0, abs=1e-6)
     # the cavitator carries most of the drag: ~11919 N cos^2(incidence) at a few degrees
     assert forces["cavitator"][0] == pytest.approx(-CAVITATOR_DRAG_0, rel=1e-2)
-    # fin drag is the rest: 4 fins, ~ q S C_axial = 231426 * 0.005 * dbar ~ 580 N each
-    assert 1e3 < drag - (-forces["cavitator"][0]) < 4e3
+    # fin drag is the rest: 4 fins, ~ q S C_axial = 231426 * 0.0099 * dbar, mean dbar ~ 0.51
+    # (the top fin is wetted more than the bottom one): ~ 4 * 1170 N = 4.7 kN
+    assert 3.5e3 < drag - (-forces["cavitator"][0]) < 6e3
 
 
 def test_trim_weight_carried_by_cavitator_and_fins(model, trim85):

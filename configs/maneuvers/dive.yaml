@@ -29,8 +29,14 @@ terminal: []
 no_contact: {enabled: true, kind: clearance, margin: 0.01}
 dive:
   depth: 50.0            # m (--depth)
+  # Hold the rudders at trim so the dive stays in the vertical plane, as in the paper. With
+  # planar: false the symmetric dive is still a local optimum (the 5, 10, 20 .. 50 m family
+  # stays symmetric), but continuation in other steps found a faster 3-D dive that rolls the
+  # vehicle inverted (|phi| > 150 deg, roll rates ~30 rad/s with the solid-cylinder Ixx).
+  planar: true
+  lateral_controls: [rudder_2, rudder_4]
 # Continuation (paper): the trim is the first guess, each solved dive seeds a deeper one.
 # A failed step is retried with half the step down to min_step.
 continuation: {first_step: 5.0, step: 10.0, min_step: 0.3}
-solver: {tol: 1.0e-8, max_iter: 1000, max_wall_time: 300.0, print_level: 0}
+solver: {tol: 1.0e-8, max_iter: 1000, max_wall_time: 300.0, print_level: 0, mu_strategy: adaptive}
 verification: {tol: 1.0e-9}

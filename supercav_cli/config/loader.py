@@ -21,8 +21,16 @@ class ConfigError(Exception):
 
 
 def package_config(name):
-    """Path of a config shipped with the package (e.g. 'default.yaml', 'maneuvers/dive.yaml')."""
-    return Path(str(resources.files("supercav_cli.configs").joinpath(name)))
+    """Path of a config shipped with the package (e.g. 'default.yaml', 'maneuvers/dive.yaml').
+
+    Installed, the configs are the package data ``supercav_cli.configs``; running from a source
+    checkout (repository root first on sys.path, as with ``python -m pytest``) they are the
+    repository's ``configs/`` folder, which that package data is built from.
+    """
+    try:
+        return Path(str(resources.files("supercav_cli.configs").joinpath(name)))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parents[2] / "configs" / name
 
 
 DEFAULT_MODEL_CONFIG = "default.yaml"

@@ -191,6 +191,9 @@ class IpoptOptions(Strict):
     max_iter: Annotated[int, Field(gt=0)] = 500
     max_wall_time: Positive = 300.0  # s
     print_level: Annotated[int, Field(ge=0, le=12)] = 0
+    # adaptive: measured on the first dive step from the trim guess, 350 iterations instead
+    # of 896 with IPOPT's default monotone strategy, same optimum
+    mu_strategy: Literal["adaptive", "monotone"] = "adaptive"
 
 
 class Trim(Strict):
@@ -326,6 +329,10 @@ class NoContact(Strict):
 
 class DiveTarget(Strict):
     depth: Positive = 50.0  # m below the start
+    # planar: hold the lateral controls at trim, so the dive stays in the vertical plane as in
+    # the paper. Unconstrained, continuation can find rolled-over 3-D dives (see dive.yaml).
+    planar: bool = True
+    lateral_controls: list[str] = ["rudder_2", "rudder_4"]
 
 
 class Verification(Strict):

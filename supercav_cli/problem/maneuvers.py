@@ -149,10 +149,27 @@ def dive(model, trim, mcfg, source):
     depth; x and y free. Only the vector part of the quaternion is fixed at the end: the
     midpoint rule conserves |q| exactly, so fixing all four components would over-determine
     the end point (a redundant constraint IPOPT dislikes)."""
+    if mcfg.dive.planar:
+        held = dict(mcfg.fixed_controls)
+        for name in mcfg.dive.lateral_controls:
+            if name not in model.control_names:
+                raise ConfigError(f"{source}: dive.lateral_controls: unknown control '{name}' "
+                                  f"(known: {', '.join(model.control_names)})")
+            held.setdefault(name, float(trim.controls[model.control_index(name)]))
+        mcfg = mcfg.model_copy(update={"fixed_controls": held})
     ocp = base_problem(model, trim, mcfg, source)
     end = trim.state
-    for i in (0, 1, 2, 3, 4, 5, 10, 11, 12):  # u v w p q r q1 q2 q3
+    # u v w p q r q1 q2 q3. With the lateral controls held, the lateral states (v p r q1 q3)
+    # cannot leave zero, so constraining their end values too would duplicate what the
+    # dynamics already imply: a rank-deficient Jacobian on which IPOPT stalls (measured).
+    fixed = (0, 2, 4, 11) if mcfg.dive.planar else (0, 1, 2, 3, 4, 5, 10, 11, 12)
+    for i in fixed:
         ocp.terminal_lower[i] = ocp.terminal_upper[i] = end[i]
+    if mcfg.dive.planar:
+        # v p r y q1 q3 stay at their zero trim values: with the rudders held, the symmetric
+        # vehicle cannot leave the vertical plane. Solving for them anyway makes IPOPT stall
+        # (their stiff roll block forces a large Hessian regularization on the whole problem).
+        ocp.frozen_states = (1, 3, 5, 7, 10, 12)
     ocp.terminal_lower[9] = 0.0  # q0 > 0: the same rotation, not its double cover
 
     def set_depth(depth):

@@ -67,6 +67,10 @@ class OptimalControlProblem:
     path: list = field(default_factory=list)  # Constraint on (y, u, p)
     events: list = field(default_factory=list)  # EventConstraint on (y, p)
     integrals: list = field(default_factory=list)  # Constraint on integrand (y, u, p)
+    # states held at their initial value on the whole grid (bounds): for an invariant
+    # subspace, e.g. a planar maneuver of a symmetric vehicle. Re-simulation with the full
+    # dynamics checks that the subspace really is invariant.
+    frozen_states: tuple = ()
 
     def __post_init__(self):
         ny, nu = len(self.state_names), len(self.control_names)

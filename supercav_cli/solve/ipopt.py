@@ -4,6 +4,9 @@ Build a solver once (``NlpSolver``), then call it many times with new bounds, pa
 initial guesses: continuation re-solves instead of rebuilding.
 """
 
+import contextlib
+import io
+import sys
 import time
 from dataclasses import dataclass, field
 
@@ -11,6 +14,11 @@ import casadi as ca
 import numpy as np
 
 SUCCESS_STATUSES = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
+
+# CasADi counts fixed variables (lbx == ubx) as equality constraints and warns on every solve
+# when they outnumber the free ones; IPOPT removes fixed variables, so for problems with
+# frozen states the warning is noise. Everything else CasADi prints is passed through.
+EXPECTED_WARNINGS = ("NLP is overconstrained",)
 
 
 @dataclass
@@ -27,8 +35,10 @@ class NlpResult:
     timings: dict = field(default_factory=dict)
 
 
-def ipopt_options(tol=1e-8, max_iter=500, max_wall_time=300.0, print_level=0, extra=None):
+def ipopt_options(tol=1e-8, max_iter=500, max_wall_time=300.0, print_level=0,
+                  mu_strategy="adaptive", extra=None):
     opts = {
+        "ipopt.mu_strategy": mu_strategy,
         "ipopt.tol": tol,
         "ipopt.max_iter": int(max_iter),
         "ipopt.max_wall_time": float(max_wall_time),
@@ -55,8 +65,13 @@ class NlpSolver:
         if lam_x0 is not None:
             args["lam_x0"], args["lam_g0"] = lam_x0, lam_g0
         start = time.perf_counter()
-        sol = self.solver(**args)
+        captured = io.StringIO()
+        with contextlib.redirect_stdout(captured), contextlib.redirect_stderr(captured):
+            sol = self.solver(**args)
         wall = time.perf_counter() - start
+        for line in captured.getvalue().splitlines():
+            if line.strip() and not any(w in line for w in EXPECTED_WARNINGS):
+                print(line, file=sys.stderr)
         stats = self.solver.stats()
         status = stats.get("return_status", "unknown")
         timings = {k: v for k, v in stats.items() if k.startswith("t_wall_")}

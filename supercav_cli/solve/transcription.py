@@ -102,6 +102,9 @@ class TranscribedProblem:
             fmap = dyn.map(n)
             f = 0.5 * (fmap(y[:, :-1], u) + fmap(y[:, 1:], u))
             defect = y[:, 1:] - y[:, :-1] - ca.repmat(h, ny, 1) * f
+        # Frozen states keep their (then trivially satisfied) rows: measured on the planar
+        # dive, dropping them made IPOPT stall, keeping them converges; CasADi warns that the
+        # NLP looks over-constrained, which is expected here.
         groups = [("dynamics", ca.vec(defect / ca.repmat(ys, 1, n)))]
 
         # control rates: du_i = u_i - u_{i-1}, with u_{-1} the control held before t = 0
@@ -160,6 +163,8 @@ class TranscribedProblem:
         yhi = np.tile(ocp.state_upper[:, None], (1, n + 1))
         ylo[:, 0], yhi[:, 0] = np.maximum(ylo[:, 0], ocp.initial_lower), np.minimum(
             yhi[:, 0], ocp.initial_upper)
+        for i in ocp.frozen_states:
+            ylo[i, :], yhi[i, :] = ylo[i, 0], yhi[i, 0]
         ylo[:, -1], yhi[:, -1] = np.maximum(ylo[:, -1], ocp.terminal_lower), np.minimum(
             yhi[:, -1], ocp.terminal_upper)
         ulo = np.tile(np.asarray(ocp.control_lower, float)[:, None], (1, n))
