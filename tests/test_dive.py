@@ -54,8 +54,9 @@ def test_free_dives_converge_and_end_in_trim_at_depth(setup, free_dives):
         np.testing.assert_allclose(end[0:6], tr.state[0:6], atol=1e-6)
         np.testing.assert_allclose(end[9:13], tr.state[9:13], atol=1e-6)
         assert -end[8] == pytest.approx(run.target, abs=1e-6)  # depth = -z
-        # the start is the trim state, the last control interval is the trim control
-        np.testing.assert_allclose(sol.states[0], tr.state, atol=1e-9)
+        # the start is the trim state (IPOPT holds fixed values to a relative 1e-8 of their
+        # scale: 1e-6 m on z, see solve/ipopt.py), the last control interval is the trim control
+        np.testing.assert_allclose(sol.states[0], tr.state, rtol=1e-7, atol=2e-6)
         np.testing.assert_allclose(sol.controls[-1], tr.controls, rtol=1e-6, atol=1e-6)
         # every constraint row holds to the solver tolerance
         assert sol.max_violation < 1e-6
@@ -132,8 +133,9 @@ def test_verification_error_is_small(free_dives):
         assert v.max_position_error < 0.5
         assert v.max_velocity_error < 1.0
         assert v.max_attitude_error_deg < 1.0
-        # the midpoint rule conserves |q| exactly (quadratic invariant)
-        assert v.quaternion_norm_drift < 1e-10
+        # the midpoint rule conserves |q| exactly (quadratic invariant): what is left is the
+        # tolerance to which IPOPT satisfies the dynamics rows (1e-8) and fixes the start
+        assert v.quaternion_norm_drift < 1e-7
 
 
 def test_larger_alpha_gives_longer_dive(setup, free_dives):

@@ -4,9 +4,6 @@ Build a solver once (``NlpSolver``), then call it many times with new bounds, pa
 initial guesses: continuation re-solves instead of rebuilding.
 """
 
-import contextlib
-import io
-import sys
 import time
 from dataclasses import dataclass, field
 
@@ -14,11 +11,6 @@ import casadi as ca
 import numpy as np
 
 SUCCESS_STATUSES = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
-
-# CasADi counts fixed variables (lbx == ubx) as equality constraints and warns on every solve
-# when they outnumber the free ones; IPOPT removes fixed variables, so for problems with
-# frozen states the warning is noise. Everything else CasADi prints is passed through.
-EXPECTED_WARNINGS = ("NLP is overconstrained",)
 
 
 @dataclass
@@ -39,6 +31,11 @@ def ipopt_options(tol=1e-8, max_iter=500, max_wall_time=300.0, print_level=0,
                   mu_strategy="adaptive", extra=None):
     opts = {
         "ipopt.mu_strategy": mu_strategy,
+        # Fixed variables (initial state, held controls, frozen states) as tightly bounded
+        # variables (relative width 1e-8) instead of IPOPT's default of removing them:
+        # measured on the planar dive, removal stalled IPOPT at 1000 iterations on the first
+        # step while this converges (~400 iterations, then ~20 per continuation step).
+        "ipopt.fixed_variable_treatment": "relax_bounds",
         "ipopt.tol": tol,
         "ipopt.max_iter": int(max_iter),
         "ipopt.max_wall_time": float(max_wall_time),
@@ -65,13 +62,8 @@ class NlpSolver:
         if lam_x0 is not None:
             args["lam_x0"], args["lam_g0"] = lam_x0, lam_g0
         start = time.perf_counter()
-        captured = io.StringIO()
-        with contextlib.redirect_stdout(captured), contextlib.redirect_stderr(captured):
-            sol = self.solver(**args)
+        sol = self.solver(**args)
         wall = time.perf_counter() - start
-        for line in captured.getvalue().splitlines():
-            if line.strip() and not any(w in line for w in EXPECTED_WARNINGS):
-                print(line, file=sys.stderr)
         stats = self.solver.stats()
         status = stats.get("return_status", "unknown")
         timings = {k: v for k, v in stats.items() if k.startswith("t_wall_")}

@@ -102,10 +102,9 @@ class TranscribedProblem:
             fmap = dyn.map(n)
             f = 0.5 * (fmap(y[:, :-1], u) + fmap(y[:, 1:], u))
             defect = y[:, 1:] - y[:, :-1] - ca.repmat(h, ny, 1) * f
-        # Frozen states keep their (then trivially satisfied) rows: measured on the planar
-        # dive, dropping them made IPOPT stall, keeping them converges; CasADi warns that the
-        # NLP looks over-constrained, which is expected here.
-        groups = [("dynamics", ca.vec(defect / ca.repmat(ys, 1, n)))]
+        # frozen states are constants of the problem: their dynamics rows would only repeat it
+        active = [i for i in range(ny) if i not in ocp.frozen_states]
+        groups = [("dynamics", ca.vec((defect / ca.repmat(ys, 1, n))[active, :]))]
 
         # control rates: du_i = u_i - u_{i-1}, with u_{-1} the control held before t = 0
         u_prev = ca.horzcat(ca.DM(ocp.control_before), u[:, :-1]) if ocp.control_before is not None \
