@@ -4,14 +4,23 @@ The CLI (cli.py) only parses options, prints and maps exceptions to exit codes.
 """
 
 import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
+import yaml
 
 from supercav_cli.config import load_model_config
-from supercav_cli.config.loader import dump_config
+from supercav_cli.config.loader import dump_config, load_maneuver_config, package_config
 from supercav_cli.io import hdf5
 from supercav_cli.model.vehicle import VehicleModel, trajectory_outputs
+from supercav_cli.problem import maneuvers
 from supercav_cli.problem.trim import solve_trim
+from supercav_cli.solve.continuation import continuation
+from supercav_cli.solve.ocp_solver import OcpSolver
+from supercav_cli.solve.transcription import geometric_grid, uniform_grid
+from supercav_cli.solve.verify import verify
 
 
 def load_model(config=None, speed=None, sigma=None):
@@ -69,20 +78,6 @@ def write_trim(path, cfg, model, result, command_line, overwrite=False):
 
 
 # ============================================================================ maneuvers
-import time  # noqa: E402
-from dataclasses import dataclass, field  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import yaml  # noqa: E402
-
-from supercav_cli.config.loader import load_maneuver_config, package_config  # noqa: E402
-from supercav_cli.problem import maneuvers  # noqa: E402
-from supercav_cli.solve.continuation import continuation  # noqa: E402
-from supercav_cli.solve.ocp_solver import OcpSolver  # noqa: E402
-from supercav_cli.solve.transcription import geometric_grid, uniform_grid  # noqa: E402
-from supercav_cli.solve.verify import verify  # noqa: E402
-
-
 class ManeuverNotConverged(Exception):
     """The final solve failed; ``run`` holds the best iterate (written flagged)."""
 

@@ -52,8 +52,9 @@ def pierce_distance(r_cf, f2, t, r_c):
 
     Solves |(I - t t^T)(r_CF + lambda f2)| = r_c, a quadratic a l^2 + 2 b l + c = 0. The larger
     root is the crossing going outward. If the line misses the cavity (discriminant < 0) the
-    root lies outside it and the fin is fully wetted; the smoothed discriminant then gives a
-    lambda < 0 that the clamp of dbar turns into full immersion.
+    root lies outside it and the fin is fully wetted; the discriminant, floored at 1e-12 (a
+    kink, but only for a root outside the cavity), then gives a lambda < 0 that the clamp of
+    dbar turns into full immersion.
     """
     a_vec = r_cf - t * ca.dot(t, r_cf)
     b_vec = f2 - t * ca.dot(t, f2)
