@@ -150,9 +150,20 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
 
     def solve_at(value, base, base_value):
         man.set_parameter(value)
-        guess = first_guess if base is None else man.adapt_guess(
+        guesses = first_guess if base is None else man.adapt_guess(
             base.time, base.states, base.controls, base_value, value)
-        return solver.solve(*guess)
+        if not isinstance(guesses, list):
+            guesses = [guesses]
+        best, spent = None, (0, 0.0)
+        for guess in guesses:
+            sol = solver.solve(*guess)
+            spent = (spent[0] + sol.nlp.iterations, spent[1] + sol.nlp.wall_time)
+            better = sol.success and (best is None or not best.success
+                                      or sol.nlp.objective < best.nlp.objective)
+            if best is None or better:
+                best = sol
+        best.nlp.iterations, best.nlp.wall_time = spent  # the cost of all starts
+        return best
 
     c = mcfg.continuation
     runs, base, base_value = [], None, 0.0
@@ -185,7 +196,7 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
 
 def run_maneuver(cfg, model, mcfg, source, on_stage=None, trim_result=None):
     """Trim, continuation from the trim guess to the target, verification."""
-    target = getattr(mcfg, mcfg.family).depth
+    target = mcfg.target()
     return run_family(cfg, model, mcfg, source, [target], on_stage, trim_result)[0]
 
 
@@ -217,6 +228,11 @@ def maneuver_summary(model, run):
     }
     if run.family == "dive":
         summary["final_depth_error_m"] = float(abs(out["depth"][-1] - run.target))
+    if run.family == "turn":
+        turned = np.degrees(out["psi"][-1] - out["psi"][0])
+        summary["final_heading_error_deg"] = float(abs((turned - run.target + 180) % 360 - 180))
+        summary["peak_roll_deg"] = float(np.degrees(np.abs(out["phi"]).max()))
+        summary["peak_pitch_deg"] = float(np.degrees(np.abs(out["theta"]).max()))
     return summary, der
 
 

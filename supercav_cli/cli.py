@@ -116,6 +116,10 @@ def _print_summary(summary, path):
     ]
     if "final_depth_error_m" in summary:
         lines.append(f"  final depth error            {summary['final_depth_error_m']:.3g} m")
+    if "final_heading_error_deg" in summary:
+        lines.append(f"  final heading error          {summary['final_heading_error_deg']:.3g} deg")
+        lines.append(f"  peak roll / pitch            {summary['peak_roll_deg']:.2f} / "
+                     f"{summary['peak_pitch_deg']:.2f} deg")
     lines += [
         f"  peak thrust                  {summary['peak_thrust_N']:.0f} N",
         f"  peak alpha_p / critical      {summary['peak_alpha_p_deg']:.3f} / "
@@ -133,67 +137,112 @@ def _print_summary(summary, path):
     typer.echo("\n".join(lines))
 
 
+def _solve_and_write(family, overrides, config, maneuver, speed, output, overwrite, quiet,
+                     json_out, thrust_fixed=None):
+    """The work every maneuver command shares: load, trim, continuation, write, report."""
+    import json
+
+    from supercav_cli import api
+    from supercav_cli.config import ConfigError
+    from supercav_cli.io.hdf5 import check_writable
+
+    check_writable(output, overwrite)
+    cfg, model = api.load_model(config, speed=speed)
+    mcfg, source = api.load_maneuver(family, maneuver, overrides)
+    if thrust_fixed is not None:
+        if not 0 < thrust_fixed <= 1:
+            raise ConfigError(f"--thrust-fixed: must be a fraction in (0, 1] of the maximum "
+                              f"thrust (got {thrust_fixed:g})")
+        act = mcfg.actuators.get("thrust")
+        t_max = act.si()[1] if act else model.control_upper[model.control_index("thrust")]
+        mcfg = mcfg.model_copy(update={"fixed_controls": {**mcfg.fixed_controls,
+                                                          "thrust": thrust_fixed * t_max}})
+    unit = {"dive": "m", "turn": "deg"}[family]
+    name = {"dive": "depth", "turn": "heading"}[family]
+    if not quiet:
+        typer.echo(f"{family} to {name} {mcfg.target():g} {unit}: trim, continuation, "
+                   f"{mcfg.grid.intervals} intervals ({mcfg.transcription})", err=True)
+    try:
+        run = api.run_maneuver(cfg, model, mcfg, source, _progress(quiet, unit, name))
+    except api.ManeuverNotConverged as exc:
+        bad = api.not_converged_path(output)
+        api.write_maneuver(bad, cfg, model, exc.run, command_line(), overwrite=True)
+        typer.echo(f"supercav: error: {exc}; best iterate written to {bad} (flagged "
+                   f"converged = false)", err=True)
+        raise typer.Exit(EXIT_NO_SOLUTION)
+    summary = api.write_maneuver(output, cfg, model, run, command_line(), overwrite)
+    if json_out:
+        typer.echo(json.dumps(summary, indent=2))
+    elif not quiet:
+        _print_summary(summary, output)
+
+
+AlphaOpt = typer.Option(None, help="Weight of the control-rate term (maneuver: "
+                        "cost.rate_weight).")
+NodesOpt = typer.Option(None, help="Number of grid intervals (maneuver: grid.intervals).")
+SpeedOpt = typer.Option(None, help="Trim speed, m/s.")
+OverwriteOpt = typer.Option(False, help="Replace an existing output file.")
+QuietOpt = typer.Option(False, "--quiet", "-q", help="No progress or summary.")
+JsonOpt = typer.Option(False, "--json", help="Print the summary as JSON.")
+
+
+def _common_overrides(alpha, nodes):
+    overrides = {}
+    if alpha is not None:
+        overrides["cost.rate_weight"] = (alpha, "--alpha")
+    if nodes is not None:
+        overrides["grid.intervals"] = (nodes, "--nodes")
+    return overrides
+
+
 @app.command()
 def dive(
     depth: Optional[float] = typer.Option(None, help="Target depth below the start, m "
                                           "(maneuver: dive.depth)."),
-    alpha: Optional[float] = typer.Option(None, help="Weight of the control-rate term "
-                                          "(maneuver: cost.rate_weight)."),
+    alpha: Optional[float] = AlphaOpt,
     thrust_fixed: Optional[float] = typer.Option(None, help="Hold the thrust at this fraction "
                                                  "of its maximum (0 < FRACTION <= 1)."),
-    nodes: Optional[int] = typer.Option(None, help="Number of grid intervals (maneuver: "
-                                        "grid.intervals)."),
+    nodes: Optional[int] = NodesOpt,
     config: Optional[Path] = ConfigOpt,
     maneuver: Optional[Path] = typer.Option(None, "--maneuver", "-m", help="Maneuver file. "
                                             "Default: the shipped configs/maneuvers/dive.yaml."),
-    speed: Optional[float] = typer.Option(None, help="Trim speed, m/s."),
+    speed: Optional[float] = SpeedOpt,
     output: Path = typer.Option(Path("outputs/dive.h5"), "--output", "-o", help="HDF5 file."),
-    overwrite: bool = typer.Option(False, help="Replace an existing output file."),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress or summary."),
-    json_out: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    overwrite: bool = OverwriteOpt,
+    quiet: bool = QuietOpt,
+    json_out: bool = JsonOpt,
 ):
     """Minimum-time dive from trim to a new depth, ending trimmed (paper Fig. 7-11)."""
     with handled_errors():
-        import json
-
-        from supercav_cli import api
-        from supercav_cli.config import ConfigError
-        from supercav_cli.io.hdf5 import check_writable
-
-        check_writable(output, overwrite)
-        overrides = {}
+        overrides = _common_overrides(alpha, nodes)
         if depth is not None:
             overrides["dive.depth"] = (depth, "--depth")
-        if alpha is not None:
-            overrides["cost.rate_weight"] = (alpha, "--alpha")
-        if nodes is not None:
-            overrides["grid.intervals"] = (nodes, "--nodes")
-        cfg, model = api.load_model(config, speed=speed)
-        mcfg, source = api.load_maneuver("dive", maneuver, overrides)
-        if thrust_fixed is not None:
-            if not 0 < thrust_fixed <= 1:
-                raise ConfigError(f"--thrust-fixed: must be a fraction in (0, 1] of the maximum "
-                                  f"thrust (got {thrust_fixed:g})")
-            act = mcfg.actuators.get("thrust")
-            t_max = act.si()[1] if act else model.control_upper[model.control_index("thrust")]
-            mcfg = mcfg.model_copy(update={"fixed_controls": {**mcfg.fixed_controls,
-                                                              "thrust": thrust_fixed * t_max}})
-        if not quiet:
-            typer.echo(f"dive to {mcfg.dive.depth:g} m: trim, continuation, "
-                       f"{mcfg.grid.intervals} intervals ({mcfg.transcription})", err=True)
-        try:
-            run = api.run_maneuver(cfg, model, mcfg, source, _progress(quiet, "m", "depth"))
-        except api.ManeuverNotConverged as exc:
-            bad = api.not_converged_path(output)
-            api.write_maneuver(bad, cfg, model, exc.run, command_line(), overwrite=True)
-            typer.echo(f"supercav: error: {exc}; best iterate written to {bad} (flagged "
-                       f"converged = false)", err=True)
-            raise typer.Exit(EXIT_NO_SOLUTION)
-        summary = api.write_maneuver(output, cfg, model, run, command_line(), overwrite)
-        if json_out:
-            typer.echo(json.dumps(summary, indent=2))
-        elif not quiet:
-            _print_summary(summary, output)
+        _solve_and_write("dive", overrides, config, maneuver, speed, output, overwrite, quiet,
+                         json_out, thrust_fixed)
+
+
+@app.command()
+def turn(
+    heading: Optional[float] = typer.Option(None, help="Heading change, deg, 0 < H <= 180 "
+                                            "(left turn; maneuver: turn.heading_deg)."),
+    alpha: Optional[float] = AlphaOpt,
+    nodes: Optional[int] = NodesOpt,
+    config: Optional[Path] = ConfigOpt,
+    maneuver: Optional[Path] = typer.Option(None, "--maneuver", "-m", help="Maneuver file. "
+                                            "Default: the shipped configs/maneuvers/turn.yaml."),
+    speed: Optional[float] = SpeedOpt,
+    output: Path = typer.Option(Path("outputs/turn.h5"), "--output", "-o", help="HDF5 file."),
+    overwrite: bool = OverwriteOpt,
+    quiet: bool = QuietOpt,
+    json_out: bool = JsonOpt,
+):
+    """Minimum-time turn from trim to a trimmed state on a new heading (paper Fig. 12-14)."""
+    with handled_errors():
+        overrides = _common_overrides(alpha, nodes)
+        if heading is not None:
+            overrides["turn.heading_deg"] = (heading, "--heading")
+        _solve_and_write("turn", overrides, config, maneuver, speed, output, overwrite, quiet,
+                         json_out)
 
 
 @app.command()

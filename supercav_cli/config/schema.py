@@ -335,12 +335,18 @@ class DiveTarget(Strict):
     lateral_controls: list[str] = ["rudder_2", "rudder_4"]
 
 
+class TurnTarget(Strict):
+    heading_deg: Annotated[float, Field(gt=0, le=180)] = 90.0  # heading change, left turn
+    # the optimal turns are 3-D; horizontal: true keeps the depth constant at every node
+    horizontal: bool = False
+
+
 class Verification(Strict):
     tol: Positive = 1e-9  # relative and absolute tolerance of the CVODES re-integration
 
 
 class Maneuver(Strict):
-    family: Literal["dive"]
+    family: Literal["dive", "turn"]
     description: str = ""
     grid: Grid = Grid()
     transcription: Literal["midpoint", "trapezoidal"] = "midpoint"
@@ -355,14 +361,19 @@ class Maneuver(Strict):
     terminal: list[QuantityBound] = []
     no_contact: NoContact = NoContact()
     dive: DiveTarget | None = None
+    turn: TurnTarget | None = None
     continuation: Continuation
     solver: IpoptOptions = IpoptOptions(tol=1e-8, max_iter=1000)
     verification: Verification = Verification()
 
+    def target(self):
+        """The family parameter's target value: depth (m) or heading change (deg)."""
+        return self.dive.depth if self.family == "dive" else self.turn.heading_deg
+
     @model_validator(mode="after")
     def _family_section(self):
-        if self.family == "dive" and self.dive is None:
-            raise ValueError("family 'dive' needs a 'dive' section (depth)")
+        if getattr(self, self.family) is None:
+            raise ValueError(f"family '{self.family}' needs a '{self.family}' section")
         for name, (lo, hi) in self.state_bounds.items():
             if lo > hi:
                 raise ValueError(f"state_bounds.{name}: min {lo:g} is above max {hi:g}")

@@ -20,7 +20,8 @@ from supercav_cli.problem.quantities import quantity_function, quantity_names
 class Maneuver:
     ocp: OptimalControlProblem
     set_parameter: Callable  # value -> None, edits ocp in place
-    adapt_guess: Callable  # (times, states, controls, from_value, to_value) -> (T, Y, U)
+    adapt_guess: Callable  # (times, states, controls, from_value, to_value) -> (T, Y, U),
+    # or a list of such guesses: each is solved and the best converged optimum kept
     parameter_name: str
     parameter_unit: str
 
@@ -62,7 +63,7 @@ def _constraints(model, mcfg, source):
                                   f"'{b.quantity}' (known: {', '.join(known)})")
             fq = quantity_function(model, b.quantity)
             lo, hi = (np.array([v]) for v in b.si())
-            name = f"{section}:{b.quantity}:{k}"
+            name = f"{section}_{b.quantity}_{k}"  # a valid CasADi name, e.g. path_depth_0
             if section == "events":
                 fn = ca.Function(name, [y, p], [fq(y, ca.DM.zeros(model.n_controls))])
                 out[section].append(EventConstraint(name, fn, lo, hi, s=b.s))
@@ -187,7 +188,54 @@ def dive(model, trim, mcfg, source):
     return Maneuver(ocp, set_depth, adapt, "depth", "m")
 
 
-BUILDERS = {"dive": dive}
+def _fix_attitude(ocp, q_end):
+    """Fix three quaternion components at the end, bound the sign of the largest one.
+
+    The midpoint rule keeps |q| = 1, so the fourth component follows; leaving out the
+    largest one keeps the remaining three well conditioned (a 180 deg turn has q0 ~ 0)."""
+    k = int(np.argmax(np.abs(q_end)))
+    for j in range(4):
+        if j == k:
+            if q_end[k] > 0:
+                ocp.terminal_lower[9 + k] = 0.0
+            else:
+                ocp.terminal_upper[9 + k] = 0.0
+        else:
+            ocp.terminal_lower[9 + j] = ocp.terminal_upper[9 + j] = q_end[j]
+
+
+def turn(model, trim, mcfg, source):
+    """Trimmed again at the same speed on a new heading (paper Fig. 12-14): the same body
+    velocities, zero rates, the trim attitude turned by the heading change about e3; the
+    position is free. The turn is 3-D (roll and pitch are free) unless turn.horizontal."""
+    from supercav_cli.model.rotation import quaternion_from_euler_321
+    from supercav_cli.model.rotation import euler_321
+
+    ocp = base_problem(model, trim, mcfg, source)
+    for i in range(6):
+        ocp.terminal_lower[i] = ocp.terminal_upper[i] = trim.state[i]
+    _, theta, phi = (float(a) for a in euler_321(ca.DM(trim.state[9:13])))
+    if mcfg.turn.horizontal:
+        ocp.state_lower[8] = ocp.state_upper[8] = trim.state[8]
+
+    def set_heading(heading_deg):
+        q_end = np.array(quaternion_from_euler_321(trim.heading + np.radians(heading_deg), theta,
+                                                   phi).full()).ravel()
+        ocp.terminal_lower[9:13], ocp.terminal_upper[9:13] = -np.inf, np.inf
+        _fix_attitude(ocp, q_end)
+
+    def adapt(times, states, controls, old, new):
+        # Two starts, the better optimum is kept: the previous turn as it is, and stretched in
+        # time by new/old. Turns are non-convex: in the 10..180 deg family each start alone
+        # fell once into a local optimum 0.4-0.5 s slower than its neighbours (measured).
+        stretch = new / old if old > 0 else 1.0
+        return [(times[-1], states, controls), (times[-1] * stretch, states, controls)]
+
+    set_heading(mcfg.turn.heading_deg)
+    return Maneuver(ocp, set_heading, adapt, "heading", "deg")
+
+
+BUILDERS = {"dive": dive, "turn": turn}
 
 
 def trim_guess(model, trim, nodes, t_final):

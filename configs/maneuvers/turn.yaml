@@ -1,0 +1,28 @@
+# Minimum-time turn (paper section 4, Fig. 12-14): from trim at 85 m/s to a trimmed state at
+# the same speed on a new heading (left turn, positive heading change about e3 up).
+family: turn
+description: minimum-time heading change, ending trimmed
+grid: {intervals: 100, spacing: uniform}   # paper: 100 uniform intervals
+transcription: midpoint
+final_time: {min: 0.2, max: 30.0, guess: 1.0}
+cost: {time_weight: 1.0, rate_weight: 0.01}
+actuators:
+  thrust: {min: 0.0, max: 33000.0, rate: 20000.0}
+fixed_controls: {}
+state_bounds:
+  u: [40.0, 200.0]
+# Depth band (a choice of this project): without it the fastest 180 deg turn is a split-S that
+# ends 400 m deeper (pitch 67 deg), far outside what a fixed cavitation number models
+# (sigma depends on depth). Within the band the turns stay 3-D (roll, pitch, depth change).
+path:
+  - {quantity: depth, min: -10.0, max: 10.0}
+events: []
+integrals: []
+terminal: []
+no_contact: {enabled: true, kind: clearance, margin: 0.01}
+turn:
+  heading_deg: 90.0      # --heading
+  horizontal: false      # the optimal turns are 3-D (paper Fig. 13)
+continuation: {first_step: 10.0, step: 10.0, min_step: 0.5}
+solver: {tol: 1.0e-8, max_iter: 1000, max_wall_time: 300.0, print_level: 0, mu_strategy: adaptive}
+verification: {tol: 1.0e-9}
