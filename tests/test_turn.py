@@ -78,6 +78,8 @@ def test_turns_are_three_dimensional(turns):
               f" deg, peak pitch change {pitch:.2f} deg, peak depth change {depth:.2f} m")
         assert roll > 5.0
         assert pitch > 0.1
+        # the depth band declared in turn.yaml (a YAML path constraint) holds at every node
+        assert np.abs(out["depth"]).max() <= 10.0 + 1e-6
 
 
 def test_turns_do_not_touch_the_cavity_and_re_simulate(turns):
