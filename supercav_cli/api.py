@@ -228,6 +228,10 @@ def maneuver_summary(model, run):
     }
     if run.family == "dive":
         summary["final_depth_error_m"] = float(abs(out["depth"][-1] - run.target))
+    if run.family == "track":
+        tgt = maneuvers.target_path(run.maneuver_config.track, run.target, sol.time)
+        summary["miss_distance_m"] = float(np.linalg.norm(sol.states[-1, 6:9] - tgt[-1]))
+        summary["target_radius_m"] = float(run.maneuver_config.track.target_radius)
     if run.family == "turn":
         turned = np.degrees(out["psi"][-1] - out["psi"][0])
         summary["final_heading_error_deg"] = float(abs((turned - run.target + 180) % 360 - 180))
@@ -250,7 +254,11 @@ def write_maneuver(path, cfg, model, run, command_line, overwrite=False):
                                   "parameter_reached": run.reached,
                                   "last_step_value": run.stages[-1].value,
                                   "parameter_unit": run.unit})
-        hdf5.write_trajectory(h5, model, sol.time, sol.states, sol.controls, der)
+        extra = None
+        if run.family == "track":
+            tgt = maneuvers.target_path(run.maneuver_config.track, run.target, sol.time)
+            extra = {f"target_{a}": (tgt[:, i], "m") for i, a in enumerate("xyz")}
+        hdf5.write_trajectory(h5, model, sol.time, sol.states, sol.controls, der, extra)
         h5["controls"].attrs["layout"] = "piecewise constant: value i holds on [time[i], time[i+1])"
         h5["forces"].attrs["controls"] = "node i uses the control of interval i (last: n-1)"
         g = h5.create_group("solver")

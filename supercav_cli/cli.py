@@ -116,6 +116,9 @@ def _print_summary(summary, path):
     ]
     if "final_depth_error_m" in summary:
         lines.append(f"  final depth error            {summary['final_depth_error_m']:.3g} m")
+    if "miss_distance_m" in summary:
+        lines.append(f"  miss distance at T           {summary['miss_distance_m']:.3f} m "
+                     f"(target radius {summary['target_radius_m']:g} m)")
     if "final_heading_error_deg" in summary:
         lines.append(f"  final heading error          {summary['final_heading_error_deg']:.3g} deg")
         lines.append(f"  peak roll / pitch            {summary['peak_roll_deg']:.2f} / "
@@ -157,8 +160,8 @@ def _solve_and_write(family, overrides, config, maneuver, speed, output, overwri
         t_max = act.si()[1] if act else model.control_upper[model.control_index("thrust")]
         mcfg = mcfg.model_copy(update={"fixed_controls": {**mcfg.fixed_controls,
                                                           "thrust": thrust_fixed * t_max}})
-    unit = {"dive": "m", "turn": "deg"}[family]
-    name = {"dive": "depth", "turn": "heading"}[family]
+    unit = {"dive": "m", "turn": "deg", "track": "deg"}[family]
+    name = {"dive": "depth", "turn": "heading", "track": "angle"}[family]
     if not quiet:
         typer.echo(f"{family} to {name} {mcfg.target():g} {unit}: trim, continuation, "
                    f"{mcfg.grid.intervals} intervals ({mcfg.transcription})", err=True)
@@ -242,6 +245,37 @@ def turn(
         if heading is not None:
             overrides["turn.heading_deg"] = (heading, "--heading")
         _solve_and_write("turn", overrides, config, maneuver, speed, output, overwrite, quiet,
+                         json_out)
+
+
+@app.command()
+def track(
+    angle: Optional[float] = typer.Option(None, help="Initial heading off the target's path, "
+                                          "deg, 0 < A <= 180 (maneuver: track.angle_deg)."),
+    distance: Optional[float] = typer.Option(None, help="Initial distance to the target, m."),
+    target_speed: Optional[float] = typer.Option(None, help="Target speed, m/s."),
+    target_radius: Optional[float] = typer.Option(None, help="Radius of the target sphere, m."),
+    alpha: Optional[float] = AlphaOpt,
+    nodes: Optional[int] = NodesOpt,
+    config: Optional[Path] = ConfigOpt,
+    maneuver: Optional[Path] = typer.Option(None, "--maneuver", "-m", help="Maneuver file. "
+                                            "Default: the shipped configs/maneuvers/track.yaml."),
+    speed: Optional[float] = SpeedOpt,
+    output: Path = typer.Option(Path("outputs/track.h5"), "--output", "-o", help="HDF5 file."),
+    overwrite: bool = OverwriteOpt,
+    quiet: bool = QuietOpt,
+    json_out: bool = JsonOpt,
+):
+    """Minimum-time intercept of a target on a straight line (paper Fig. 15-20)."""
+    with handled_errors():
+        overrides = _common_overrides(alpha, nodes)
+        for key, value, option in (("angle_deg", angle, "--angle"),
+                                   ("distance", distance, "--distance"),
+                                   ("target_speed", target_speed, "--target-speed"),
+                                   ("target_radius", target_radius, "--target-radius")):
+            if value is not None:
+                overrides[f"track.{key}"] = (value, option)
+        _solve_and_write("track", overrides, config, maneuver, speed, output, overwrite, quiet,
                          json_out)
 
 

@@ -341,12 +341,24 @@ class TurnTarget(Strict):
     horizontal: bool = False
 
 
+class TrackTarget(Strict):
+    """A target on a straight line: it starts ``distance`` ahead of the vehicle on its own path
+    and runs away along it at ``target_speed``; the vehicle starts at trim heading
+    ``angle_deg`` off the target's path (paper Fig. 15); it must be inside the target sphere
+    at the final time."""
+
+    angle_deg: Annotated[float, Field(gt=0, le=180)] = 90.0
+    distance: Positive = 1000.0  # m
+    target_speed: NonNegative = 12.0  # m/s
+    target_radius: Positive = 2.0  # m (the paper's sphere of 4 m diameter)
+
+
 class Verification(Strict):
     tol: Positive = 1e-9  # relative and absolute tolerance of the CVODES re-integration
 
 
 class Maneuver(Strict):
-    family: Literal["dive", "turn"]
+    family: Literal["dive", "turn", "track"]
     description: str = ""
     grid: Grid = Grid()
     transcription: Literal["midpoint", "trapezoidal"] = "midpoint"
@@ -362,13 +374,15 @@ class Maneuver(Strict):
     no_contact: NoContact = NoContact()
     dive: DiveTarget | None = None
     turn: TurnTarget | None = None
+    track: TrackTarget | None = None
     continuation: Continuation
     solver: IpoptOptions = IpoptOptions(tol=1e-8, max_iter=1000)
     verification: Verification = Verification()
 
     def target(self):
         """The family parameter's target value: depth (m) or heading change (deg)."""
-        return self.dive.depth if self.family == "dive" else self.turn.heading_deg
+        return {"dive": lambda: self.dive.depth, "turn": lambda: self.turn.heading_deg,
+                "track": lambda: self.track.angle_deg}[self.family]()
 
     @model_validator(mode="after")
     def _family_section(self):

@@ -235,7 +235,45 @@ def turn(model, trim, mcfg, source):
     return Maneuver(ocp, set_heading, adapt, "heading", "deg")
 
 
-BUILDERS = {"dive": dive, "turn": turn}
+def target_path(track, angle_deg, times):
+    """Target positions (N, 3) in the vehicle's frame: the vehicle starts at the origin
+    heading along e1; the target starts ``distance`` away on the bearing -angle and runs away
+    along that line (the geometry of paper Fig. 15, turned so that the trim is the same for
+    every angle)."""
+    a = np.radians(angle_deg)
+    direction = np.array([np.cos(a), -np.sin(a), 0.0])
+    return (track.distance + track.target_speed * np.asarray(times)[:, None]) * direction
+
+
+def track(model, trim, mcfg, source):
+    """Intercept (paper Fig. 15-20): at T the vehicle is inside the target sphere,
+    |r(T) - r_target(T)| <= radius, an inequality on the final state and time; the rest of
+    the final state is free. Parameters p = (target start position, target velocity)."""
+    ocp = base_problem(model, trim, mcfg, source)
+    # the final controls are free too: the intercept does not end in a trim
+    ocp.terminal_control_lower = ocp.control_lower.copy()
+    ocp.terminal_control_upper = ocp.control_upper.copy()
+    y, u = ca.MX.sym("y", model.n_states), ca.MX.sym("u", model.n_controls)
+    t, p = ca.MX.sym("T"), ca.MX.sym("p", 6)
+    miss = y[6:9] - (p[0:3] + p[3:6] * t)
+    radius = mcfg.track.target_radius
+    fn = ca.Function("intercept", [y, u, t, p], [ca.sumsqr(miss) / radius**2])
+    ocp.terminal.append(Constraint("intercept", fn, np.array([-np.inf]), np.array([1.0])))
+    ocp.parameters = np.zeros(6)
+
+    def set_angle(angle_deg):
+        start = target_path(mcfg.track, angle_deg, [0.0])[0]
+        velocity = target_path(mcfg.track, angle_deg, [1.0])[0] - start
+        ocp.parameters = np.concatenate([start, velocity])
+
+    def adapt(times, states, controls, old, new):
+        return times[-1], states, controls
+
+    set_angle(mcfg.track.angle_deg)
+    return Maneuver(ocp, set_angle, adapt, "angle", "deg")
+
+
+BUILDERS = {"dive": dive, "turn": turn, "track": track}
 
 
 def trim_guess(model, trim, nodes, t_final):

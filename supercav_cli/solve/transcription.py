@@ -86,6 +86,11 @@ class TranscribedProblem:
         def fn(f):
             return f.expand() if expand and f.is_a("MXFunction") else f
 
+        def params(f, index):
+            """p for functions that use the problem's parameters; declared YAML constraints
+            take none (an empty input)."""
+            return p if f.size1_in(index) == p.numel() else ca.DM.zeros(f.size1_in(index))
+
         xs = sym.sym("x", lay.size)
         p = sym.sym("p", len(ocp.parameters))
         t_s, y_s, u_s = lay.split(xs)
@@ -133,19 +138,22 @@ class TranscribedProblem:
 
         y_end, u_end = y[:, -1], u[:, -1]
         for c in ocp.terminal:
-            groups.append((c.name, fn(c.function)(y_end, u_end, t_final, p)))
+            groups.append((c.name, fn(c.function)(y_end, u_end, t_final,
+                                                   params(c.function, 3))))
         for c in ocp.events:
             k = int(np.argmin(np.abs(self.nodes - c.s)))
-            groups.append((c.name, fn(c.function)(y[:, k], p)))
+            groups.append((c.name, fn(c.function)(y[:, k], params(c.function, 1))))
         if ocp.path:
             u_nodes = ca.horzcat(u, u[:, -1])
             for c in ocp.path:
+                pc = params(c.function, 2)
                 groups.append((c.name, ca.vec(fn(c.function).map(n + 1)(y, u_nodes,
-                                                                  ca.repmat(p, 1, n + 1)))))
+                                                                  ca.repmat(pc, 1, n + 1)))))
         if ocp.integrals:
             y_mid = 0.5 * (y[:, :-1] + y[:, 1:])
             for c in ocp.integrals:
-                vals = fn(c.function).map(n)(y_mid, u, ca.repmat(p, 1, n))
+                pc = params(c.function, 2)
+                vals = fn(c.function).map(n)(y_mid, u, ca.repmat(pc, 1, n))
                 groups.append((c.name, ca.mtimes(vals, h.T)))
 
         self.groups = [(name, expr.numel()) for name, expr in groups]

@@ -1,0 +1,31 @@
+# Minimum-time target intercept (paper section 4, Fig. 15-20): a target runs at 12 m/s on a
+# straight line, starting 1000 m away; the vehicle starts at trim heading angle_deg off the
+# target's path and must be inside the target sphere (4 m diameter) at the final time.
+family: track
+description: minimum-time intercept of a target moving on a straight line
+grid:
+  intervals: 100         # paper: 100 intervals, refined near the start
+  spacing: geometric     # each step `ratio` times the previous one: fine where the vehicle
+  ratio: 1.02            # accelerates and turns, coarser towards the end (last/first = 7.1)
+transcription: midpoint
+final_time: {min: 1.0, max: 60.0, guess: 12.0}
+cost: {time_weight: 1.0, rate_weight: 0.01}
+actuators:
+  thrust: {min: 0.0, max: 33000.0, rate: 20000.0}
+fixed_controls: {}
+state_bounds:
+  u: [40.0, 200.0]
+path:
+  - {quantity: depth, min: -10.0, max: 10.0}   # as for turns: sigma is held fixed
+events: []
+integrals: []
+terminal: []
+no_contact: {enabled: true, kind: clearance, margin: 0.01}
+track:
+  angle_deg: 90.0        # --angle
+  distance: 1000.0       # --distance, m
+  target_speed: 12.0     # --target-speed, m/s
+  target_radius: 2.0     # --target-radius, m
+continuation: {first_step: 10.0, step: 10.0, min_step: 0.5}
+solver: {tol: 1.0e-8, max_iter: 1000, max_wall_time: 300.0, print_level: 0, mu_strategy: adaptive}
+verification: {tol: 1.0e-9}
