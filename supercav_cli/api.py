@@ -132,7 +132,8 @@ def resample(solution, nodes):
     return solution.t_final, states, solution.controls[idx]
 
 
-def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None, seed=None):
+def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None, seed=None,
+               on_run=None):
     """Solve the family for each value in turn (the paper's continuation): one NLP build, the
     trim as the first guess, each solution seeding the next value. Returns a ManeuverRun per
     value; stops at the first value that does not converge (raising ManeuverNotConverged with
@@ -190,6 +191,8 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
             exc.runs = runs
             raise exc
         runs.append(run)
+        if on_run:
+            on_run(run)
         base, base_value = sol, target
     return runs
 
@@ -240,48 +243,56 @@ def maneuver_summary(model, run):
     return summary, der
 
 
-def write_maneuver(path, cfg, model, run, command_line, overwrite=False):
+def maneuver_attrs(run):
+    """Attributes that describe one maneuver case (root of a file, or a sweep group)."""
+    return {"maneuver_config": yaml.safe_dump(run.maneuver_config.model_dump(mode="json"),
+                                              sort_keys=False),
+            "parameter": run.parameter,
+            "parameter_value": run.target,
+            "parameter_reached": run.reached,
+            "last_step_value": run.stages[-1].value,
+            "parameter_unit": run.unit}
+
+
+def write_maneuver_group(h5, model, run, der):
+    """The trajectory layout of one maneuver into a file root or a sweep case group."""
     sol = run.solution
+    extra = None
+    if run.family == "track":
+        tgt = maneuvers.target_path(run.maneuver_config.track, run.target, sol.time)
+        extra = {f"target_{a}": (tgt[:, i], "m") for i, a in enumerate("xyz")}
+    hdf5.write_trajectory(h5, model, sol.time, sol.states, sol.controls, der, extra)
+    h5["controls"].attrs["layout"] = "piecewise constant: value i holds on [time[i], time[i+1])"
+    h5["forces"].attrs["controls"] = "node i uses the control of interval i (last: n-1)"
+    g = h5.create_group("solver")
+    hdf5.write_attrs(g, {"status": sol.status, "converged": run.converged,
+                         "iterations": sol.nlp.iterations,
+                         "objective": sol.nlp.objective, "final_time": sol.t_final,
+                         "wall_time": sol.nlp.wall_time, "build_time": run.build_time,
+                         "total_wall_time": run.wall_time,
+                         "max_constraint_violation": sol.max_violation,
+                         "worst_constraint_group": sol.worst_group,
+                         "cost_time_squared": sol.cost_time,
+                         "cost_rate_integral": sol.cost_rates,
+                         "transcription": run.maneuver_config.transcription,
+                         "intervals": len(sol.controls)})
+    stages = np.array([(s.value, s.success, s.iterations, s.wall_time, s.t_final)
+                       for s in run.stages], float)
+    ds = g.create_dataset("continuation", data=stages)
+    ds.attrs["columns"] = f"{run.parameter}, converged, iterations, wall_time, final_time"
+    ds.attrs["units"] = f"{run.unit}, 1, 1, s, s"
+    g = h5.create_group("verification")
+    hdf5.write_attrs(g, run.verification.as_dict())
+    g.attrs["method"] = "CVODES (BDF, adaptive), piecewise-constant optimal controls"
+    hdf5.write_trajectory_states(g, model, run.verification.states)
+
+
+def write_maneuver(path, cfg, model, run, command_line, overwrite=False):
     summary, der = maneuver_summary(model, run)
     with hdf5.atomic_h5(path, overwrite) as h5:
-        hdf5.write_root_attrs(h5, run.family, command_line, dump_config(cfg), sol.status,
-                              run.converged, {
-                                  "maneuver_config": yaml.safe_dump(
-                                      run.maneuver_config.model_dump(mode="json"),
-                                      sort_keys=False),
-                                  "parameter": run.parameter,
-                                  "parameter_value": run.target,
-                                  "parameter_reached": run.reached,
-                                  "last_step_value": run.stages[-1].value,
-                                  "parameter_unit": run.unit})
-        extra = None
-        if run.family == "track":
-            tgt = maneuvers.target_path(run.maneuver_config.track, run.target, sol.time)
-            extra = {f"target_{a}": (tgt[:, i], "m") for i, a in enumerate("xyz")}
-        hdf5.write_trajectory(h5, model, sol.time, sol.states, sol.controls, der, extra)
-        h5["controls"].attrs["layout"] = "piecewise constant: value i holds on [time[i], time[i+1])"
-        h5["forces"].attrs["controls"] = "node i uses the control of interval i (last: n-1)"
-        g = h5.create_group("solver")
-        hdf5.write_attrs(g, {"status": sol.status, "converged": run.converged,
-                             "iterations": sol.nlp.iterations,
-                             "objective": sol.nlp.objective, "final_time": sol.t_final,
-                             "wall_time": sol.nlp.wall_time, "build_time": run.build_time,
-                             "total_wall_time": run.wall_time,
-                             "max_constraint_violation": sol.max_violation,
-                             "worst_constraint_group": sol.worst_group,
-                             "cost_time_squared": sol.cost_time,
-                             "cost_rate_integral": sol.cost_rates,
-                             "transcription": run.maneuver_config.transcription,
-                             "intervals": len(sol.controls)})
-        stages = np.array([(s.value, s.success, s.iterations, s.wall_time, s.t_final)
-                           for s in run.stages], float)
-        ds = g.create_dataset("continuation", data=stages)
-        ds.attrs["columns"] = f"{run.parameter}, converged, iterations, wall_time, final_time"
-        ds.attrs["units"] = f"{run.unit}, 1, 1, s, s"
-        g = h5.create_group("verification")
-        hdf5.write_attrs(g, run.verification.as_dict())
-        g.attrs["method"] = "CVODES (BDF, adaptive), piecewise-constant optimal controls"
-        hdf5.write_trajectory_states(g, model, run.verification.states)
+        hdf5.write_root_attrs(h5, run.family, command_line, dump_config(cfg),
+                              run.solution.status, run.converged, maneuver_attrs(run))
+        write_maneuver_group(h5, model, run, der)
     return summary
 
 

@@ -280,6 +280,60 @@ def track(
 
 
 @app.command()
+def sweep(
+    file: Path = typer.Argument(..., help="Sweep file (e.g. the shipped configs/sweeps/"
+                                "dives.yaml; a bare name is looked up there)."),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", help="HDF5 file. Default: "
+                                          "outputs/<sweep name>.h5."),
+    workers: int = typer.Option(1, min=1, help="Local processes, one chain each."),
+    scheduler: Optional[str] = typer.Option(None, help="Dask scheduler address (needs "
+                                            "pip install 'supercav[dask]')."),
+    resume: bool = typer.Option(False, help="Skip the cases already solved in the output."),
+    overwrite: bool = OverwriteOpt,
+    quiet: bool = QuietOpt,
+    json_out: bool = JsonOpt,
+):
+    """Solve a maneuver family (chains of continuation), in parallel or on a Dask cluster."""
+    with handled_errors():
+        import json
+
+        from supercav_cli.config.loader import package_config
+        from supercav_cli.sweep import run_sweep
+
+        if not file.exists() and package_config(f"sweeps/{file.name}").exists():
+            file = package_config(f"sweeps/{file.name}")
+        if not file.exists():
+            from supercav_cli.config import ConfigError
+
+            raise ConfigError(f"{file}: file not found")
+        out = output or Path("outputs") / f"{file.stem}.h5"
+
+        def on_case(name, row):
+            if not quiet:
+                mark = "ok " if row["converged"] else "FAILED"
+                typer.echo(f"  {name} value {row['value']:g}: {mark} T = {row['duration_s']:.4f}"
+                           f" s, {row['iterations_total']} it, {row['solve_time_s']:.2f} s",
+                           err=True)
+
+        rows, wall = run_sweep(file, out, workers, scheduler, resume, overwrite,
+                               command_line(), on_case)
+        ok = all(r["converged"] for r in rows.values())
+        if json_out:
+            typer.echo(json.dumps({"output": str(out), "wall_time_s": wall, "converged": ok,
+                                   "cases": rows}, indent=2))
+        elif not quiet:
+            typer.echo(f"{'case':<9} {'value':>8} {'status':>10} {'T s':>8} {'iter':>6} "
+                       f"{'solve s':>8} {'verif m':>8}")
+            for name, r in rows.items():
+                typer.echo(f"{name:<9} {r['value']:8g} {'converged' if r['converged'] else 'FAILED':>10} "
+                           f"{r['duration_s']:8.4f} {r['iterations_total']:6d} "
+                           f"{r['solve_time_s']:8.2f} {r['max_position_error_m']:8.4f}")
+            typer.echo(f"wrote {out} ({wall:.1f} s)")
+        if not ok:
+            raise typer.Exit(EXIT_NO_SOLUTION)
+
+
+@app.command()
 def verify(
     file: Path = typer.Argument(..., help="A maneuver HDF5 file written by supercav."),
     tol: float = typer.Option(1e-9, help="Integrator tolerance (relative and absolute)."),

@@ -1,0 +1,294 @@
+"""Sweeps: a maneuver family solved as chains of cases, the way the paper's figures were made.
+
+A sweep file names a family, the parameter that varies and its values grouped in chains.
+Inside a chain each solution seeds the next (continuation); chains are independent and run in
+parallel on local processes (``workers``) or on a Dask cluster (``scheduler``). Every finished
+case is written by the process that solved it to a part file (atomic), and the main process
+merges the parts into the output file, rewritten atomically after each new case: a sweep
+killed at any moment leaves a readable output with the cases merged so far, and ``resume``
+skips the cases already in it (and the parts left behind).
+"""
+
+import json
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Literal
+
+import h5py
+import numpy as np
+from pydantic import Field, model_validator
+
+from supercav_cli.config.loader import ConfigError, read_yaml, resolve_path, validate
+from supercav_cli.config.schema import Strict
+from supercav_cli.io import hdf5
+
+FAMILY_PARAMETER = {"dive": "depth", "turn": "heading", "track": "angle"}
+FAMILY_FIELD = {"dive": "dive.depth", "turn": "turn.heading_deg", "track": "track.angle_deg"}
+
+
+class SweepFile(Strict):
+    family: Literal["dive", "turn", "track"]
+    description: str = ""
+    maneuver: str | None = None  # maneuver file; default: the family's shipped one
+    config: str | None = None  # model config; default: the shipped default.yaml
+    parameter: str  # the family parameter (depth, heading, angle) or alpha (rate weight)
+    chains: list[list[float]] = Field(min_length=1)
+    settings: dict[str, float | int | str | bool] = {}  # dotted maneuver-file overrides
+
+    @model_validator(mode="after")
+    def _check(self):
+        allowed = {FAMILY_PARAMETER[self.family], "alpha"}
+        if self.parameter not in allowed:
+            raise ValueError(f"parameter '{self.parameter}' does not vary in a {self.family} "
+                             f"family (allowed: {', '.join(sorted(allowed))})")
+        if any(len(c) == 0 for c in self.chains):
+            raise ValueError("chains: every chain needs at least one value")
+        return self
+
+    def cases(self):
+        """(name, chain index, value) of every case, in file order."""
+        out, k = [], 0
+        for i, chain in enumerate(self.chains):
+            for v in chain:
+                out.append((f"case_{k:03d}", i, float(v)))
+                k += 1
+        return out
+
+
+def load_sweep(path):
+    path = Path(path)
+    data, lines = read_yaml(path)
+    sweep = validate(SweepFile, data, path, lines)
+    return sweep, path
+
+
+def _resolve(name, sweep_path, default):
+    from supercav_cli.config.loader import package_config
+
+    return resolve_path(name, Path(sweep_path).parent) if name else package_config(default)
+
+
+def run_chain(sweep_path, chain_index, parts_dir, on_written=None):
+    """Solve one chain (in whatever process runs it); write each case as a part file.
+
+    Returns the case names written. Everything is loaded from files, so the function can
+    run in a fresh process or on a Dask worker. ``on_written(name)`` is called after each part
+    (the serial sweep merges there: IPOPT holds the GIL, so a merging thread would starve)."""
+    from supercav_cli import api
+
+    sweep, _ = load_sweep(sweep_path)
+    cfg, model = api.load_model(_resolve(sweep.config, sweep_path, "default.yaml"))
+    overrides = {k: (v, f"sweep settings.{k}") for k, v in sweep.settings.items()}
+    mfile = _resolve(sweep.maneuver, sweep_path, f"maneuvers/{sweep.family}.yaml")
+    mcfg, source = api.load_maneuver(sweep.family, mfile, overrides)
+    tr = api.trim(cfg, model)
+    names = [(n, v) for n, i, v in sweep.cases() if i == chain_index]
+    written = []
+    if sweep.parameter == "alpha":
+        runs, seed = [], None
+        for name, value in names:
+            m = mcfg.model_copy(update={"cost": mcfg.cost.model_copy(update={"rate_weight": value})})
+            run = _solve_safely(api, cfg, model, m, source, [m.target()], tr,
+                                None if seed is None else (m.target(), seed))[0]
+            written.append(_write_part(api, parts_dir, name, value, cfg, model, run))
+            if on_written:
+                on_written(name)
+            if run.converged:
+                seed = run.solution
+        return written
+    by_value = dict((v, n) for n, v in names)
+
+    def write(run):
+        name = by_value[run.target]
+        written.append(_write_part(api, parts_dir, name, run.target, cfg, model, run))
+        if on_written:
+            on_written(name)
+
+    _solve_safely(api, cfg, model, mcfg, source, [v for _, v in names], tr, on_run=write)
+    return written
+
+
+def _solve_safely(api, cfg, model, mcfg, source, values, tr, seed=None, on_run=None):
+    """run_family, but a failed case is kept (flagged) and ends the chain; ``on_run`` gets
+    each case as soon as it is solved."""
+    try:
+        runs = api.run_family(cfg, model, mcfg, source, values, trim_result=tr, seed=seed,
+                              on_run=on_run)
+    except api.ManeuverNotConverged as exc:
+        runs = exc.runs + [exc.run]
+        if on_run:
+            on_run(exc.run)
+    return runs
+
+
+def _write_part(api, parts_dir, name, value, cfg, model, run):
+    from supercav_cli.config.loader import dump_config
+
+    summary, der = api.maneuver_summary(model, run)
+    path = Path(parts_dir) / f"{name}.h5"
+    with hdf5.atomic_h5(path, overwrite=True) as h5:
+        hdf5.write_attrs(h5, api.maneuver_attrs(run))
+        h5.attrs["converged"] = bool(run.converged)
+        h5.attrs["sweep_value"] = value
+        h5.attrs["summary"] = json.dumps(summary)
+        h5.attrs["config"] = dump_config(cfg)
+        api.write_maneuver_group(h5, model, run, der)
+    return name
+
+
+SUMMARY_COLUMNS = ("value", "converged", "duration_s", "iterations_total", "solve_time_s",
+                   "max_position_error_m")
+
+
+def summary_row(summary, value):
+    return {"value": value, "converged": summary["converged"],
+            "duration_s": summary["duration_s"], "iterations_total": summary["iterations_total"],
+            "solve_time_s": summary["solve_time_s"],
+            "max_position_error_m": summary["verification"]["max_position_error"]}
+
+
+def read_cases(output):
+    """{case name: summary row} of the cases stored in an output file (empty if none)."""
+    output = Path(output)
+    if not output.exists():
+        return {}
+    try:
+        with h5py.File(output, "r") as h5:
+            return {name: json.loads(g.attrs["summary_row"]) for name, g in h5.items()
+                    if name.startswith("case_")}
+    except OSError:
+        raise ConfigError(f"{output}: exists but is not a readable HDF5 file") from None
+
+
+def merge(output, sweep, sweep_path, parts_dir, command_line):
+    """Rewrite the output (atomically) with every case stored so far plus the new parts."""
+    output = Path(output)
+    parts = {p.stem: p for p in Path(parts_dir).glob("case_*.h5")}
+    old = output if output.exists() else None
+    rows = {}
+    with hdf5.atomic_h5(output, overwrite=True) as h5:
+        h5.attrs["supercav_version"] = __import__("supercav_cli").__version__
+        h5.attrs["kind"] = "sweep"
+        h5.attrs["family"] = sweep.family
+        h5.attrs["parameter"] = sweep.parameter
+        h5.attrs["command_line"] = command_line
+        h5.attrs["sweep"] = Path(sweep_path).read_text()
+        sources = {}
+        if old is not None:
+            with h5py.File(old, "r") as src:
+                for name in src:
+                    if name.startswith("case_") and name not in parts:
+                        src.copy(src[name], h5, name=name)
+                        rows[name] = json.loads(src[name].attrs["summary_row"])
+                if "config" in src.attrs:
+                    h5.attrs["config"] = src.attrs["config"]
+        for name, path in sorted(parts.items()):
+            with h5py.File(path, "r") as src:
+                g = h5.create_group(name)
+                for key, item in src.items():
+                    src.copy(item, g, name=key)
+                for key, value in src.attrs.items():
+                    if key != "config":
+                        g.attrs[key] = value
+                    else:
+                        h5.attrs["config"] = value
+                row = summary_row(json.loads(src.attrs["summary"]), float(src.attrs["sweep_value"]))
+                g.attrs["summary_row"] = json.dumps(row)
+                rows[name] = row
+            sources[name] = path
+        names = [n for n, _, _ in sweep.cases() if n in rows]
+        table = np.array([[float(rows[n][c]) for c in SUMMARY_COLUMNS] for n in names], float)
+        ds = h5.create_dataset("summary", data=table.reshape(len(names), len(SUMMARY_COLUMNS)))
+        ds.attrs["columns"] = ", ".join(SUMMARY_COLUMNS)
+        ds.attrs["cases"] = ", ".join(names)
+        ds.attrs["units"] = "parameter unit, 1, s, 1, s, m"
+        h5.attrs["cases_total"] = len(sweep.cases())
+        h5.attrs["cases_done"] = len(names)
+        h5.attrs["converged"] = bool(len(names) == len(sweep.cases())
+                                     and all(rows[n]["converged"] for n in names))
+    for path in sources.values():
+        path.unlink()
+    return {n: rows[n] for n in names}
+
+
+def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overwrite=False,
+              command_line="", on_case=None):
+    """Run (or complete) a sweep; returns {case: summary row} of the whole output."""
+    sweep, sweep_path = load_sweep(sweep_path)
+    output = Path(output)
+    if output.exists() and not (resume or overwrite):
+        raise hdf5.OutputError(f"{output}: file exists; pass --resume to complete it or "
+                               f"--overwrite to start again")
+    if output.exists() and overwrite and not resume:
+        output.unlink()
+    parts_dir = output.with_name(output.name + ".parts")
+    parts_dir.mkdir(parents=True, exist_ok=True)
+    done = {n for n, r in read_cases(output).items() if r["converged"]} if resume else set()
+    done |= {p.stem for p in parts_dir.glob("case_*.h5")} if resume else set()
+    if not resume:
+        for p in parts_dir.glob("case_*.h5"):
+            p.unlink()
+    pending = sorted({i for n, i, _ in sweep.cases() if n not in done})
+    start = time.perf_counter()
+    seen = set()
+
+    def collect():
+        rows = merge(output, sweep, sweep_path, parts_dir, command_line)
+        for name, row in rows.items():
+            if name not in seen:
+                seen.add(name)
+                if on_case:
+                    on_case(name, row)
+        return rows
+
+    collect()
+    import threading
+
+    # a watcher merges the parts written by whichever process solved them, once a second
+    stop = threading.Event()
+    lock = threading.Lock()
+
+    def watch():
+        while not stop.wait(1.0):
+            with lock:
+                collect()
+
+    watcher = threading.Thread(target=watch, daemon=True)
+    watcher.start()
+    try:
+        if scheduler:
+            try:
+                from distributed import Client, as_completed
+            except ImportError:
+                raise ConfigError("--scheduler needs the dask extra: "
+                                  "pip install 'supercav[dask]'") from None
+            with Client(scheduler) as client:
+                futures = [client.submit(run_chain, str(sweep_path), i, str(parts_dir),
+                                         pure=False) for i in pending]
+                for future in as_completed(futures):
+                    future.result()
+        elif workers > 1 and len(pending) > 1:
+            import multiprocessing
+
+            ctx = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+                for future in [pool.submit(run_chain, str(sweep_path), i, str(parts_dir))
+                               for i in pending]:
+                    future.result()
+        else:
+            def merge_now(_name):
+                with lock:
+                    collect()
+
+            for i in pending:
+                run_chain(str(sweep_path), i, str(parts_dir), on_written=merge_now)
+    finally:
+        stop.set()
+        watcher.join()
+    rows = collect()
+    try:
+        parts_dir.rmdir()
+    except OSError:
+        pass
+    return rows, time.perf_counter() - start

@@ -1,0 +1,114 @@
+"""Sweeps (issue 4): the same results serially, on local processes and on a real Dask
+LocalCluster; a sweep killed with SIGKILL leaves a readable file that --resume completes."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from supercav_cli.sweep import run_sweep
+
+SMALL = """\
+family: dive
+parameter: depth
+settings:
+  grid.intervals: 20
+chains:
+  - [3.0, 6.0]
+  - [9.0]
+"""
+
+
+def write_sweep(tmp_path, text=SMALL, name="small.yaml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def case_arrays(path):
+    with h5py.File(path, "r") as h5:
+        return {name: (h5[name]["solver"].attrs["final_time"], h5[name]["states/z"][()],
+                       h5[name]["controls/thrust"][()])
+                for name in h5 if name.startswith("case_")}, h5["summary"][()]
+
+
+def test_serial_process_pool_and_dask_agree(tmp_path):
+    from distributed import Client, LocalCluster
+
+    sweep = write_sweep(tmp_path)
+    rows, _ = run_sweep(sweep, tmp_path / "serial.h5")
+    assert len(rows) == 3 and all(r["converged"] for r in rows.values())
+    run_sweep(sweep, tmp_path / "pool.h5", workers=2)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster):
+        run_sweep(sweep, tmp_path / "dask.h5", scheduler=cluster.scheduler_address)
+    serial, table = case_arrays(tmp_path / "serial.h5")
+    assert table.shape == (3, 6)
+    np.testing.assert_array_equal(table[:, 0], [3.0, 6.0, 9.0])
+    for other in ("pool.h5", "dask.h5"):
+        cases, other_table = case_arrays(tmp_path / other)
+        assert cases.keys() == serial.keys()
+        for name, (t, z, thrust) in serial.items():
+            assert cases[name][0] == t  # same machine, same operations: identical numbers
+            np.testing.assert_array_equal(cases[name][1], z)
+            np.testing.assert_array_equal(cases[name][2], thrust)
+        np.testing.assert_array_equal(other_table[:, :3], table[:, :3])
+
+
+def test_sigkill_leaves_readable_file_and_resume_completes(tmp_path):
+    values = [float(v) for v in range(2, 25, 2)]  # 80 intervals: slow enough to be caught
+    sweep = write_sweep(tmp_path, SMALL.replace("  - [3.0, 6.0]\n  - [9.0]\n",
+                                                f"  - {values}\n").replace("intervals: 20", "intervals: 80"))
+    out = tmp_path / "k.h5"
+    proc = subprocess.Popen([sys.executable, "-m", "supercav_cli", "sweep", str(sweep), "-o",
+                             str(out), "-q"], cwd=tmp_path, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    done = 0
+    while time.time() < deadline and proc.poll() is None:
+        time.sleep(0.5)
+        if out.exists():
+            with h5py.File(out, "r") as h5:
+                done = int(h5.attrs["cases_done"])
+            if done >= 2:
+                break
+    assert proc.poll() is None, "the sweep finished before it could be killed"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    with h5py.File(out, "r") as h5:  # readable, with the cases merged before the kill
+        killed_done = int(h5.attrs["cases_done"])
+        assert 2 <= killed_done < len(values) and not h5.attrs["converged"]
+        for name in (n for n in h5 if n.startswith("case_")):
+            assert h5[name].attrs["converged"]
+            assert len(h5[name]["states/z"]) == 81
+    res = subprocess.run([sys.executable, "-m", "supercav_cli", "sweep", str(sweep), "-o",
+                          str(out), "--resume", "--json"], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    report = json.loads(res.stdout)
+    assert report["converged"] and len(report["cases"]) == len(values)
+    with h5py.File(out, "r") as h5:
+        assert h5.attrs["converged"] and int(h5.attrs["cases_done"]) == len(values)
+        np.testing.assert_array_equal(h5["summary"][:, 0], values)
+        durations = h5["summary"][:, 2]
+        assert np.all(np.diff(durations) > 0)
+
+
+def test_sweep_refuses_existing_output_and_bad_parameter(tmp_path):
+    sweep = write_sweep(tmp_path)
+    out = tmp_path / "x.h5"
+    out.write_bytes(b"")
+    res = subprocess.run([sys.executable, "-m", "supercav_cli", "sweep", str(sweep), "-o",
+                          str(out)], cwd=tmp_path, capture_output=True, text=True)
+    assert res.returncode == 4 and "--resume" in res.stderr
+    bad = write_sweep(tmp_path, SMALL.replace("parameter: depth", "parameter: heading"), "b.yaml")
+    res = subprocess.run([sys.executable, "-m", "supercav_cli", "sweep", str(bad), "-o",
+                          str(tmp_path / "y.h5")], cwd=tmp_path, capture_output=True, text=True)
+    assert res.returncode == 2 and "b.yaml" in res.stderr and "parameter" in res.stderr
+    assert "Traceback" not in res.stderr
