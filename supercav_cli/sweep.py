@@ -19,6 +19,7 @@ import h5py
 import numpy as np
 from pydantic import Field, model_validator
 
+from supercav_cli import __version__
 from supercav_cli.config.loader import ConfigError, read_yaml, resolve_path, validate
 from supercav_cli.config.schema import Strict
 from supercav_cli.io import hdf5
@@ -168,7 +169,7 @@ def merge(output, sweep, sweep_path, parts_dir, command_line):
     old = output if output.exists() else None
     rows = {}
     with hdf5.atomic_h5(output, overwrite=True) as h5:
-        h5.attrs["supercav_version"] = __import__("supercav_cli").__version__
+        h5.attrs["supercav_version"] = __version__
         h5.attrs["kind"] = "sweep"
         h5.attrs["family"] = sweep.family
         h5.attrs["parameter"] = sweep.parameter

@@ -11,6 +11,7 @@ import casadi as ca
 import numpy as np
 
 from supercav_cli.config.loader import ConfigError
+from supercav_cli.model.rotation import euler_321, quaternion_from_euler_321
 from supercav_cli.model.vehicle import STATE_SCALES
 from supercav_cli.problem.ocp import Constraint, EventConstraint, OptimalControlProblem
 from supercav_cli.problem.quantities import quantity_function, quantity_names
@@ -208,9 +209,6 @@ def turn(model, trim, mcfg, source):
     """Trimmed again at the same speed on a new heading (paper Fig. 12-14): the same body
     velocities, zero rates, the trim attitude turned by the heading change about e3; the
     position is free. The turn is 3-D (roll and pitch are free) unless turn.horizontal."""
-    from supercav_cli.model.rotation import quaternion_from_euler_321
-    from supercav_cli.model.rotation import euler_321
-
     ocp = base_problem(model, trim, mcfg, source)
     for i in range(6):
         ocp.terminal_lower[i] = ocp.terminal_upper[i] = trim.state[i]
