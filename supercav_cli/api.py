@@ -20,7 +20,7 @@ from supercav_cli.problem.trim import solve_trim
 from supercav_cli.solve.continuation import continuation
 from supercav_cli.solve.ocp_solver import OcpSolver
 from supercav_cli.solve.transcription import geometric_grid, uniform_grid
-from supercav_cli.solve.verify import verify
+from supercav_cli.solve.verify import Simulator, verify
 
 
 def load_model(config=None, speed=None, sigma=None):
@@ -148,6 +148,7 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
                        time_scale=mcfg.final_time.guess)
     build_time = time.perf_counter() - built
     first_guess = maneuvers.trim_guess(model, tr, nodes, mcfg.final_time.guess)
+    simulator = Simulator(model.dynamics, mcfg.verification.tol)  # one integrator per family
 
     def solve_at(value, base, base_value):
         man.set_parameter(value)
@@ -177,7 +178,7 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
         sol, stages, reached = continuation(solve_at, target, base_value, c.first_step, c.step,
                                             c.min_step, on_stage, base=base)
         check = verify(model.dynamics, sol.time, sol.states, sol.controls,
-                       mcfg.verification.tol)
+                       simulator=simulator)
         run = ManeuverRun(mcfg.family, man.parameter_name, man.parameter_unit, target, reached,
                           sol, stages, check, tr, mcfg,
                           time.perf_counter() - (start if not runs else t0), build_time)

@@ -118,11 +118,3 @@ def write_root_attrs(h5, kind, command_line, config_yaml, status, converged, ext
 def write_attrs(group, values):
     for key, value in values.items():
         group.attrs[key] = value
-
-
-def read_group(group):
-    """Nested dict of numpy arrays and attributes (for tests and `verify`)."""
-    out = {"attrs": dict(group.attrs)}
-    for key, item in group.items():
-        out[key] = read_group(item) if isinstance(item, h5py.Group) else item[()]
-    return out
