@@ -17,6 +17,7 @@ from supercav_cli.io import hdf5
 from supercav_cli.model.vehicle import VehicleModel, trajectory_outputs
 from supercav_cli.problem import maneuvers
 from supercav_cli.problem.trim import solve_trim
+from supercav_cli.solve.compiled import default_compiler
 from supercav_cli.solve.continuation import continuation
 from supercav_cli.solve.ocp_solver import OcpSolver
 from supercav_cli.solve.transcription import geometric_grid, uniform_grid
@@ -144,16 +145,20 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
     man = maneuvers.BUILDERS[mcfg.family](model, tr, mcfg, source)
     nodes = grid_nodes(mcfg.grid)
     built = time.perf_counter()
+    compiler = default_compiler(mcfg.compiled_code.enabled, mcfg.compiled_code.flags)
     solver = OcpSolver(man.ocp, nodes, mcfg.transcription, mcfg.solver.model_dump(),
-                       time_scale=mcfg.final_time.guess)
+                       time_scale=mcfg.final_time.guess, compiler=compiler)
     build_time = time.perf_counter() - built
     first_guess = maneuvers.trim_guess(model, tr, nodes, mcfg.final_time.guess)
     simulator = Simulator(model.dynamics, mcfg.verification.tol)  # one integrator per family
 
     def solve_at(value, base, base_value):
         man.set_parameter(value)
-        guesses = first_guess if base is None else man.adapt_guess(
-            base.time, base.states, base.controls, base_value, value)
+        if base is None:
+            guesses = first_guess if man.first_guess is None else man.first_guess(nodes, value)
+        else:
+            guesses = man.adapt_guess(
+                base.time, base.states, base.controls, base_value, value)
         if not isinstance(guesses, list):
             guesses = [guesses]
         best, spent = None, (0, 0.0)

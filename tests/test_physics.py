@@ -555,3 +555,23 @@ def test_safe_norm():
     x = ca.SX.sym("x", 3)
     grad = ca.Function("g", [x], [ca.gradient(smooth.safe_norm(x), x)])
     assert np.all(np.isfinite(num(grad(ca.DM.zeros(3)))))
+
+
+def test_numpy_bicubic_spline_matches_fitpack():
+    """The fin table's own not-a-knot bicubic interpolant (numpy only) against scipy's
+    RectBivariateSpline (FITPACK) on a random table: same knots, coefficients and values."""
+    from scipy.interpolate import RectBivariateSpline
+
+    from supercav_cli.model.fins import TableFinCoefficients, interpolating_bicubic
+
+    rng = np.random.default_rng(1)
+    a, d = np.sort(rng.uniform(-0.5, 0.5, 9)), np.sort(rng.uniform(0, 1, 6))
+    values = rng.normal(size=(9, 6))
+    ref = RectBivariateSpline(a, d, values, kx=3, ky=3, s=0)
+    tx, ty, c = interpolating_bicubic(a, d, values)
+    assert np.array_equal(tx, ref.tck[0]) and np.array_equal(ty, ref.tck[1])
+    assert np.allclose(c.ravel(), ref.tck[2], atol=1e-11)
+    table = TableFinCoefficients(a, d, 0 * values, 0 * values, values)
+    pa, pd = rng.uniform(a[0], a[-1], 40), rng.uniform(d[0], d[-1], 40)
+    ours = [float(table(x, y)[2]) for x, y in zip(pa, pd)]
+    assert np.allclose(ours, ref.ev(pa, pd), atol=1e-11)

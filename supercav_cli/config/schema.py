@@ -357,6 +357,15 @@ class Verification(Strict):
     tol: Positive = 1e-9  # relative and absolute tolerance of the CVODES re-integration
 
 
+class CompiledCode(Strict):
+    """C code generation of the transcription's block functions, cached on disk (see
+    solve/compiled.py): ~1 s of gcc once per model and block kind, then a 5-10x faster
+    Hessian. Skipped when no C compiler is found or SUPERCAV_COMPILE=0."""
+
+    enabled: bool = True
+    flags: tuple[str, ...] = ("-O0",)  # -O1 evaluates ~1.5x faster but compiles ~8x longer
+
+
 class Maneuver(Strict):
     family: Literal["dive", "turn", "track"]
     description: str = ""
@@ -377,6 +386,7 @@ class Maneuver(Strict):
     track: TrackTarget | None = None
     continuation: Continuation
     solver: IpoptOptions = IpoptOptions(tol=1e-8, max_iter=1000)
+    compiled_code: CompiledCode = CompiledCode()
     verification: Verification = Verification()
 
     def target(self):

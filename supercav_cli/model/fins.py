@@ -87,6 +87,43 @@ class LinearFinCoefficients:
         return dbar * self.axial, 0 * alpha, dbar * self.normal_slope * alpha
 
 
+def bspline_basis(knots, x, degree=3):
+    """All B-splines of a knot vector at the points x: (len(x), len(knots) - degree - 1).
+
+    Cox-de Boor recursion; the right end point belongs to the last span."""
+    t, x = np.asarray(knots, float), np.atleast_1d(np.asarray(x, float))
+    basis = ((t[:-1] <= x[:, None]) & (x[:, None] < t[1:])).astype(float)
+    last = np.nonzero(t[:-1] < t[1:])[0].max()
+    basis[x == t[-1], last] = 1.0
+    for k in range(1, degree + 1):
+        nxt = np.zeros((len(x), len(t) - 1 - k))
+        for i in range(len(t) - 1 - k):
+            left, right = t[i + k] - t[i], t[i + k + 1] - t[i + 1]
+            if left > 0:
+                nxt[:, i] += (x - t[i]) / left * basis[:, i]
+            if right > 0:
+                nxt[:, i] += (t[i + k + 1] - x) / right * basis[:, i + 1]
+        basis = nxt
+    return basis
+
+
+def not_a_knot(x):
+    """Knots of the cubic spline interpolating at the points x with the not-a-knot end
+    conditions (what FITPACK's interpolating splines use)."""
+    x = np.asarray(x, float)
+    return np.concatenate([[x[0]] * 4, x[2:-2], [x[-1]] * 4])
+
+
+def interpolating_bicubic(x, y, values):
+    """Knots (tx, ty) and coefficients C of the tensor-product cubic spline through values on
+    the grid x by y: S(a, b) = sum_ij C_ij B_i(a) B_j(b). numpy only (importing
+    scipy.interpolate took 0.7 s of every command's start, measured)."""
+    tx, ty = not_a_knot(x), not_a_knot(y)
+    coef = np.linalg.solve(bspline_basis(tx, x), np.asarray(values, float))
+    coef = np.linalg.solve(bspline_basis(ty, y), coef.T).T
+    return tx, ty, coef
+
+
 class PiecewiseCubic:
     """A 1-D cubic spline in piecewise-polynomial form, evaluable on SX, MX and numbers.
 
@@ -97,14 +134,18 @@ class PiecewiseCubic:
     """
 
     def __init__(self, knots, coefficients, degree=3):
-        from scipy.interpolate import PPoly
-
-        pp = PPoly.from_spline((np.asarray(knots, float), np.asarray(coefficients, float), degree))
-        keep = np.diff(pp.x) > 0  # drop the zero-length spans of repeated end knots
-        starts = pp.x[:-1][keep]
+        t = np.asarray(knots, float)
+        edges = np.unique(t[degree:len(t) - degree])
+        polys = []
+        for a, b in zip(edges[:-1], edges[1:]):
+            # the span's cubic, exactly, from four points inside it
+            pts = a + (b - a) * np.array([0.1, 0.4, 0.7, 0.9])
+            values = bspline_basis(t, pts, degree) @ np.asarray(coefficients, float)
+            polys.append(np.linalg.solve(np.vander(pts - a, degree + 1), values))
+        starts = edges[:-1]
         self.interior = [float(v) for v in starts[1:]]
         self.starts = starts
-        self.coefs = [row[keep] for row in pp.c]  # highest power first
+        self.coefs = list(np.array(polys).T)  # highest power first
 
     def _select(self, x, values):
         """values[k] on span k: a sum of steps (what ca.pw_const does, but also for MX)."""
@@ -127,7 +168,7 @@ class TableFinCoefficients:
     """Tabulated C_axial, C_side, C_normal(alpha, dbar), interpolated by bicubic splines.
 
     A cubic spline (not linear interpolation) keeps the second derivatives that IPOPT uses
-    continuous. The spline passes through every table value (scipy's not-a-knot fit); alpha is
+    continuous. The spline passes through every table value (not-a-knot, as FITPACK's); alpha is
     held inside the table range, where beyond it the spline would extrapolate a cubic.
     The coefficient matrix is factored, C = sum_r a_r b_r^T, keeping singular values above
     ``rank_tolerance`` times the largest (default 1e-10: exact to the table's precision); a
@@ -135,8 +176,6 @@ class TableFinCoefficients:
     """
 
     def __init__(self, alpha_rad, dbar, axial, side, normal, rank_tolerance=1e-10):
-        from scipy.interpolate import RectBivariateSpline
-
         self.alpha_range = (float(alpha_rad[0]), float(alpha_rad[-1]))
         self.terms = {}
         for name, values in (("axial", axial), ("side", side), ("normal", normal)):
@@ -144,8 +183,7 @@ class TableFinCoefficients:
             if not np.any(values):
                 self.terms[name] = []  # an all-zero table costs nothing
                 continue
-            tx, ty, c = RectBivariateSpline(alpha_rad, dbar, values, kx=3, ky=3, s=0).tck
-            c = c.reshape(len(tx) - 4, len(ty) - 4)
+            tx, ty, c = interpolating_bicubic(alpha_rad, dbar, values)
             u_, s_, vt = np.linalg.svd(c, full_matrices=False)
             self.terms[name] = [(PiecewiseCubic(tx, u_[:, r] * s_[r]), PiecewiseCubic(ty, vt[r]))
                                 for r in range(len(s_)) if s_[r] > rank_tolerance * s_[0]]

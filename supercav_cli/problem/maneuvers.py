@@ -25,6 +25,7 @@ class Maneuver:
     # or a list of such guesses: each is solved and the best converged optimum kept
     parameter_name: str
     parameter_unit: str
+    first_guess: Callable = None  # (nodes, value) -> (T, Y, U): a start with no solution yet
 
 
 def _controls_for(model, mcfg, source):
@@ -49,6 +50,61 @@ def _trim_guess(model, trim, nodes, t_final, n):
     states[:, 6] = times * v_inertial[0]
     states[:, 7] = times * v_inertial[1]
     return t_final, states, np.tile(trim.controls, (n, 1))
+
+
+def _quaternion_product(a, b):
+    """Hamilton products of quaternion rows (N, 4)."""
+    a0, av, b0, bv = a[:, :1], a[:, 1:], b[:, :1], b[:, 1:]
+    return np.hstack([a0 * b0 - np.sum(av * bv, axis=1, keepdims=True),
+                      a0 * bv + b0 * av + np.cross(av, bv)])
+
+
+def _quaternions_321(psi, theta, phi):
+    """numpy twin of rotation.quaternion_from_euler_321 for arrays of angles: (N, 4)."""
+    cy, sy, cp, sp = np.cos(psi / 2), np.sin(psi / 2), np.cos(theta / 2), np.sin(theta / 2)
+    cr, sr = np.cos(phi / 2), np.sin(phi / 2)
+    return np.column_stack([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                            cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
+
+
+def _rotate(q, v):
+    """R(q) v for quaternion rows q (N, 4) and one body vector v: v + 2 q0 (w x v) +
+    2 w x (w x v) with w the vector part."""
+    q0, w = q[:, :1], q[:, 1:]
+    wv = np.cross(w, v)
+    return v + 2 * q0 * wv + 2 * np.cross(w, wv)
+
+
+def attitude_path_guess(trim, nodes, t_final, d_psi=0.0, d_theta=0.0, phi=0.0):
+    """A kinematically consistent first guess: the trim body velocities flown along an
+    attitude history (3-2-1 angles added to the trim's, arrays over the nodes).
+
+    Positions integrate R(q) v_body (trapezoidal) and the body rates come from the quaternion
+    history (omega = 2 vec(q* q')), so only the forces are off: IPOPT starts from a
+    trajectory that flies, not from the trim's straight line (measured: the 5 m dive took 671
+    iterations from the straight line, 47 from this guess)."""
+    nodes = np.asarray(nodes, float)
+    times = nodes * t_final
+    n1 = len(nodes)
+    psi = trim.heading + np.broadcast_to(d_psi, (n1,))
+    theta = trim.pitch + np.broadcast_to(d_theta, (n1,))
+    phi = trim.roll + np.broadcast_to(phi, (n1,))
+    q = _quaternions_321(psi, theta, phi)
+    q_dot = np.gradient(q, times, axis=0)
+    conj = q * np.array([1.0, -1.0, -1.0, -1.0])
+    omega = 2 * _quaternion_product(conj, q_dot)[:, 1:]
+    v_inertial = _rotate(q, trim.state[0:3])
+    position = np.vstack([np.zeros(3), np.cumsum(0.5 * (v_inertial[1:] + v_inertial[:-1])
+                                                 * np.diff(times)[:, None], axis=0)])
+    states = np.tile(trim.state, (n1, 1))
+    states[:, 3:6], states[:, 6:9], states[:, 9:13] = omega, position + trim.state[6:9], q
+    return t_final, states, np.tile(trim.controls, (n1 - 1, 1))
+
+
+def _bump(nodes):
+    """0 at both ends, 1 in the middle, zero slope at the ends: a pitch-down-pitch-up
+    history."""
+    return np.sin(np.pi * np.asarray(nodes)) ** 2
 
 
 def _constraints(model, mcfg, source):
@@ -185,8 +241,20 @@ def dive(model, trim, mcfg, source):
             s[:, 8] = trim.state[8] + (states[:, 8] - trim.state[8]) * (new / old)
         return times[-1], s, controls
 
+    def first_guess(nodes, depth):
+        # a duration that grows with the depth (fitted loosely to the paper-like family,
+        # 1.2 s at 5 m, 2.6 s at 50 m) and the pitch bump that loses exactly that depth
+        t_final = 0.9 + 0.24 * np.sqrt(max(depth, 0.0)) + 0.01 * depth
+        bump = _bump(nodes)
+        lo, hi = 0.0, np.radians(60.0)
+        for _ in range(40):  # bisection on the bump's height
+            mid = 0.5 * (lo + hi)
+            _, y, _ = attitude_path_guess(trim, nodes, t_final, d_theta=mid * bump)
+            lo, hi = (mid, hi) if trim.state[8] - y[-1, 8] < depth else (lo, mid)
+        return attitude_path_guess(trim, nodes, t_final, d_theta=0.5 * (lo + hi) * bump)
+
     set_depth(mcfg.dive.depth)
-    return Maneuver(ocp, set_depth, adapt, "depth", "m")
+    return Maneuver(ocp, set_depth, adapt, "depth", "m", first_guess)
 
 
 def _fix_attitude(ocp, q_end):

@@ -31,10 +31,13 @@ class OcpSolution:
 
 class OcpSolver:
     def __init__(self, ocp, nodes, scheme="midpoint", solver_options=None, time_scale=1.0,
-                 expand=True):
-        self.problem = TranscribedProblem(ocp, nodes, scheme, expand=expand,
-                                          time_scale=time_scale)
-        self.nlp = NlpSolver(self.problem.nlp, ipopt_options(**(solver_options or {})))
+                 compiler=None):
+        self.problem = tp = TranscribedProblem(ocp, nodes, scheme, time_scale=time_scale,
+                                               compiler=compiler)
+        derivatives = {k: tp.functions[k] for k in ("grad_f", "jac_g", "hess_lag")}
+        options = dict(solver_options or {})
+        options["extra"] = {**options.get("extra", {}), **derivatives}
+        self.nlp = NlpSolver(tp.nlp, ipopt_options(**options))
 
     @property
     def ocp(self):
@@ -45,7 +48,7 @@ class OcpSolver:
         lbx, ubx, lbg, ubg = tp.bounds()
         x0 = tp.pack(t_final, states.T, controls.T)
         x0 = np.clip(x0, lbx, ubx)
-        p = np.asarray(self.ocp.parameters, float)
+        p = tp.params()
         res = self.nlp.solve(x0, lbx, ubx, lbg, ubg, p=p)
         t, y, u = tp.unpack(res.x)
         viol = np.maximum(np.maximum(lbg - res.g, res.g - ubg), 0)

@@ -6,14 +6,24 @@ y / state_scale, u / control_scale, T / T_scale) and every constraint row divide
 the quantity it constrains. Schemes are swappable: ``midpoint`` (the paper's reference) and
 ``trapezoidal``.
 
-The NLP is built once per (problem structure, grid); ``bounds()`` reads the numeric data of
-the problem each time, so continuation changes depths and headings without rebuilding.
+The NLP is a sum of small *blocks*: one scalar (SX) function of a few local unknowns (e.g. the
+defect of one interval, of T, y_k, y_k+1 and u_k), repeated over the grid. Its derivatives are
+taken once, on the block, and assembled into the NLP's sparse Jacobian and Hessian by a
+constant sparse matrix (``solve/assembly.py``). Measured on the 80-interval dive: the whole-NLP
+scalar graph took 5-13 s to differentiate and 15 ms per Hessian; blocks take well under a second
+to build and evaluate faster, and the build no longer grows with the grid.
+
+The NLP is built once per (problem structure, grid); ``bounds()`` and ``params()`` read the
+numeric data of the problem each time, so continuation changes depths, headings, target paths
+and cost weights without rebuilding.
 """
 
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+
+from supercav_cli.solve.assembly import Block, assemble
 
 SCHEMES = ("midpoint", "trapezoidal")
 
@@ -52,17 +62,22 @@ class Layout:
     def size(self):
         return 1 + (self.n + 1) * self.ny + self.n * self.nu
 
-    def split(self, x):
-        """(T, Y (ny x n+1), U (nu x n)) from a (symbolic or numeric) decision vector."""
-        ny, nu, n = self.ny, self.nu, self.n
-        t = x[0]
-        y = ca.reshape(x[1:1 + (n + 1) * ny], ny, n + 1)
-        u = ca.reshape(x[1 + (n + 1) * ny:], nu, n)
-        return t, y, u
+    def y(self, k):
+        """Decision-vector indices of the states at node k."""
+        return 1 + k * self.ny + np.arange(self.ny)
+
+    def u(self, k):
+        """Decision-vector indices of the controls of interval k."""
+        return 1 + (self.n + 1) * self.ny + k * self.nu + np.arange(self.nu)
+
+
+def _sx(f):
+    """An SX version of a CasADi Function, so that blocks are scalar graphs."""
+    return f.expand() if f.is_a("MXFunction") else f
 
 
 class TranscribedProblem:
-    def __init__(self, ocp, nodes, scheme="midpoint", expand=True, time_scale=1.0):
+    def __init__(self, ocp, nodes, scheme="midpoint", time_scale=1.0, compiler=None):
         if scheme not in SCHEMES:
             raise ValueError(f"unknown scheme '{scheme}' (allowed: {', '.join(SCHEMES)})")
         self.ocp, self.scheme = ocp, scheme
@@ -71,95 +86,140 @@ class TranscribedProblem:
         n, ny, nu = len(self.ds), ocp.n_states, ocp.n_controls
         self.layout = Layout(n, ny, nu)
         self.time_scale = float(time_scale)
-        self._build(expand)
+        self.n_user_params = len(ocp.parameters)
+        # NLP parameters: the problem's own (e.g. a target's path), then the two cost weights,
+        # so that an alpha study re-solves instead of rebuilding
+        self.n_params = self.n_user_params + 2
+        constraints, costs = self._blocks()
+        self.functions, self.groups = assemble(constraints, costs, self.layout.size,
+                                               self.n_params, compiler)
+        self.nlp = self.functions.pop("nlp")
+        self.cost_terms = self.functions["cost_terms"]  # (x, p) -> (T^2, rate integral)
 
-    # ------------------------------------------------------------------ NLP structure
-    def _build(self, expand):
+    def params(self):
+        """The NLP parameter vector for the problem's current data."""
+        ocp = self.ocp
+        return np.concatenate([np.asarray(ocp.parameters, float),
+                               [ocp.time_weight, ocp.rate_weight]])
+
+    # ------------------------------------------------------------------ blocks
+    def _blocks(self):
         ocp, lay = self.ocp, self.layout
         n, ny, nu = lay.n, lay.ny, lay.nu
-        ys, us = ca.DM(ocp.state_scale), ca.DM(ocp.control_scale)
-        # expand=True: one scalar (SX) graph for the whole NLP. Measured on the 80-interval
-        # dive: its exact Hessian costs 15 ms against 45 ms for MX over map(), for a one-off
-        # build of ~6 s instead of ~1 s. expand=False keeps MX (quick builds, slower solves).
-        sym = ca.SX if expand else ca.MX
+        ys, us = ocp.state_scale, ocp.control_scale
+        p = ca.SX.sym("p", self.n_params)
+        p_user = p[:self.n_user_params]
+        w_time, w_rate = self.n_user_params, self.n_user_params + 1
+        ts = self.time_scale
+        nodes_y = np.column_stack([lay.y(k) for k in range(n + 1)])  # (ny, n+1)
+        nodes_u = np.column_stack([lay.u(k) for k in range(n)])  # (nu, n)
+        i_t = np.zeros((1, n), int)
 
-        def fn(f):
-            return f.expand() if expand and f.is_a("MXFunction") else f
+        def sym(name, size):
+            return ca.SX.sym(name, size)
 
-        def params(f, index):
+        def user_p(f, index):
             """p for functions that use the problem's parameters; declared YAML constraints
             take none (an empty input)."""
-            return p if f.size1_in(index) == p.numel() else ca.DM.zeros(f.size1_in(index))
+            return p_user if f.size1_in(index) == self.n_user_params else \
+                ca.DM.zeros(f.size1_in(index))
 
-        xs = sym.sym("x", lay.size)
-        p = sym.sym("p", len(ocp.parameters))
-        t_s, y_s, u_s = lay.split(xs)
-        t_final = t_s * self.time_scale
-        y = y_s * ca.repmat(ys, 1, n + 1)
-        u = u_s * ca.repmat(us, 1, n)
-        h = t_final * ca.DM(self.ds).T  # 1 x n
+        constraints, costs = [], []
+        dyn = _sx(ocp.dynamics)
 
-        dyn = fn(ocp.dynamics)
+        # ---- dynamics defects, one block per interval
+        t_s, ya_s, yb_s, u_s, ds = (sym("T", 1), sym("ya", ny), sym("yb", ny), sym("u", nu),
+                                    sym("ds", 1))
+        ya, yb, u, h = ya_s * ys, yb_s * ys, u_s * us, t_s * ts * ds
         if self.scheme == "midpoint":
-            f = dyn.map(n)(0.5 * (y[:, :-1] + y[:, 1:]), u)
-            defect = y[:, 1:] - y[:, :-1] - ca.repmat(h, ny, 1) * f
+            f = dyn(0.5 * (ya + yb), u)
         else:
-            fmap = dyn.map(n)
-            f = 0.5 * (fmap(y[:, :-1], u) + fmap(y[:, 1:], u))
-            defect = y[:, 1:] - y[:, :-1] - ca.repmat(h, ny, 1) * f
+            f = 0.5 * (dyn(ya, u) + dyn(yb, u))
         # frozen states are constants of the problem: their dynamics rows would only repeat it
         active = [i for i in range(ny) if i not in ocp.frozen_states]
-        groups = [("dynamics", ca.vec((defect / ca.repmat(ys, 1, n))[active, :]))]
+        defect = ((yb - ya - h * f) / ys)[active]
+        z = ca.vertcat(t_s, ya_s, yb_s, u_s)
+        constraints.append(Block("dynamics", ca.Function("defect", [z, ds, p], [defect]),
+                                 np.vstack([i_t, nodes_y[:, :-1], nodes_y[:, 1:], nodes_u]),
+                                 self.ds[None, :]))
 
-        # control rates: du_i = u_i - u_{i-1}, with u_{-1} the control held before t = 0
-        u_prev = ca.horzcat(ca.DM(ocp.control_before), u[:, :-1]) if ocp.control_before is not None \
-            else u[:, :-1]
-        u_next = u if ocp.control_before is not None else u[:, 1:]
-        du = u_next - u_prev
-        h_full = ca.horzcat(h[0], h) if ocp.control_before is not None else h
-        h_mid = 0.5 * (h_full[:-1] + h_full[1:])  # time between interval centres
+        # ---- control rates and the rate cost, one block per pair of consecutive controls.
+        # du_k = u_k - u_{k-1} with u_{-1} the control held before t = 0 (when given). The
+        # first pair then reads u_0 twice with weight ``a`` = 0 on the second read.
+        h_full = np.concatenate([[self.ds[0]], self.ds]) if ocp.control_before is not None \
+            else self.ds
+        h_mid = 0.5 * (h_full[:-1] + h_full[1:])  # time between interval centres, per unit T
+        if ocp.control_before is not None:
+            prev_cols = np.column_stack([nodes_u[:, 0], nodes_u[:, :-1]])
+            next_cols = nodes_u
+            before = np.tile(np.asarray(ocp.control_before, float)[:, None], (1, n))
+            a = np.ones(n)
+            a[0], before[:, 1:] = 0.0, 0.0
+        else:
+            prev_cols, next_cols = nodes_u[:, :-1], nodes_u[:, 1:]
+            before, a = np.zeros((nu, n - 1)), np.ones(n - 1)
+        m = len(h_mid)
+        up_s, un_s, c = sym("u_prev", nu), sym("u_next", nu), sym("c", 2 + nu)
+        hm, weight_prev, u_before = c[0], c[1], c[2:]
+        du = un_s * us - (weight_prev * up_s * us + (1 - weight_prev) * u_before)
+        dt = t_s * ts * hm
+        z = ca.vertcat(t_s, up_s, un_s)
+        index = np.vstack([np.zeros((1, m), int), prev_cols, next_cols])
+        data = np.vstack([h_mid[None, :], a[None, :], before])
         rated = [i for i in range(nu) if np.isfinite(ocp.control_rate[i])]
         self.rated = rated
         if rated:
-            rate = ca.DM(ocp.control_rate[rated])
-            m = du.shape[1]
-            du_r = du[rated, :]
-            lim = ca.repmat(rate, 1, m) * ca.repmat(h_mid, len(rated), 1)
-            scale = ca.repmat(us[rated], 1, m)
-            groups.append(("rate_upper", ca.vec((du_r - lim) / scale)))
-            groups.append(("rate_lower", ca.vec((du_r + lim) / scale)))
+            rate = ca.DM(np.asarray(ocp.control_rate, float)[rated])
+            scale = ca.DM(us[rated])
+            constraints.append(Block("rate_upper", ca.Function(
+                "rate_upper", [z, c, p], [(du[rated] - rate * dt) / scale]), index, data))
+            constraints.append(Block("rate_lower", ca.Function(
+                "rate_lower", [z, c, p], [(du[rated] + rate * dt) / scale]), index, data))
+        # integral of normalized rates squared: sum_k w . (du_k / range)^2 / dt_k
+        du_n = du / ca.DM(ocp.rate_normalization)
+        rate_term = ca.dot(ca.DM(ocp.rate_weights), du_n**2) / dt
+        costs.append(Block("rate_cost", ca.Function("rate_cost", [z, c, p], [rate_term]),
+                           index, data, weight=w_rate))
+        zt = sym("T", 1)
+        costs.insert(0, Block("time_cost", ca.Function("time_cost", [zt, sym("c", 0), p],
+                                                       [(zt * ts)**2]),
+                              np.zeros((1, 1), int), np.zeros((0, 1)), weight=w_time))
 
-        # cost: w_T T^2 + alpha * sum |du / range|^2 / h_mid  (integral of normalized rates^2)
-        norm = ca.DM(ocp.rate_normalization)
-        w = ca.DM(ocp.rate_weights)
-        du_n = du / ca.repmat(norm, 1, du.shape[1])
-        rate_cost = ca.sum2(ca.sum1(ca.repmat(w, 1, du.shape[1]) * du_n**2) / h_mid)
-        cost = ocp.time_weight * t_final**2 + ocp.rate_weight * rate_cost
-
-        y_end, u_end = y[:, -1], u[:, -1]
-        for c in ocp.terminal:
-            groups.append((c.name, fn(c.function)(y_end, u_end, t_final,
-                                                   params(c.function, 3))))
-        for c in ocp.events:
-            k = int(np.argmin(np.abs(self.nodes - c.s)))
-            groups.append((c.name, fn(c.function)(y[:, k], params(c.function, 1))))
-        if ocp.path:
-            u_nodes = ca.horzcat(u, u[:, -1])
-            for c in ocp.path:
-                pc = params(c.function, 2)
-                groups.append((c.name, ca.vec(fn(c.function).map(n + 1)(y, u_nodes,
-                                                                  ca.repmat(pc, 1, n + 1)))))
-        if ocp.integrals:
-            y_mid = 0.5 * (y[:, :-1] + y[:, 1:])
-            for c in ocp.integrals:
-                pc = params(c.function, 2)
-                vals = fn(c.function).map(n)(y_mid, u, ca.repmat(pc, 1, n))
-                groups.append((c.name, ca.mtimes(vals, h.T)))
-
-        self.groups = [(name, expr.numel()) for name, expr in groups]
-        g = ca.vertcat(*[expr for _, expr in groups])
-        self.nlp = {"x": xs, "f": cost, "g": g, "p": p}
-        self.cost_terms = ca.Function("cost_terms", [xs, p], [t_final**2, rate_cost])
+        # ---- terminal constraints on (y(T), u of the last interval, T, p)
+        yn_s, un_last = sym("y", ny), sym("u", nu)
+        z = ca.vertcat(t_s, yn_s, un_last)
+        index = np.concatenate([[0], lay.y(n), lay.u(n - 1)])[:, None]
+        for con in ocp.terminal:
+            fc = _sx(con.function)
+            out = fc(yn_s * ys, un_last * us, t_s * ts, user_p(fc, 3))
+            constraints.append(Block(con.name, ca.Function(con.name, [z, sym("c", 0), p],
+                                                           [out]), index, np.zeros((0, 1))))
+        # ---- interior events at the node nearest to s
+        for con in ocp.events:
+            k = int(np.argmin(np.abs(self.nodes - con.s)))
+            fc = _sx(con.function)
+            out = fc(yn_s * ys, user_p(fc, 1))
+            constraints.append(Block(con.name, ca.Function(con.name, [yn_s, sym("c", 0), p],
+                                                           [out]),
+                                     lay.y(k)[:, None], np.zeros((0, 1))))
+        # ---- path constraints at every node; node n uses the last interval's control
+        z = ca.vertcat(yn_s, un_last)
+        u_at_nodes = np.column_stack([nodes_u, nodes_u[:, -1:]])
+        for con in ocp.path:
+            fc = _sx(con.function)
+            out = fc(yn_s * ys, un_last * us, user_p(fc, 2))
+            constraints.append(Block(con.name, ca.Function(con.name, [z, sym("c", 0), p],
+                                                           [out]),
+                                     np.vstack([nodes_y, u_at_nodes]), np.zeros((0, n + 1))))
+        # ---- integral constraints: sum_k h_k L(y_mid, u_k, p)
+        z = ca.vertcat(t_s, ya_s, yb_s, u_s)
+        for con in ocp.integrals:
+            fc = _sx(con.function)
+            out = h * fc(0.5 * (ya + yb), u, user_p(fc, 2))
+            constraints.append(Block(con.name, ca.Function(con.name, [z, ds, p], [out]),
+                                     np.vstack([i_t, nodes_y[:, :-1], nodes_y[:, 1:], nodes_u]),
+                                     self.ds[None, :], reduce=True))
+        return constraints, costs
 
     # ------------------------------------------------------------------ numeric data
     def bounds(self):
