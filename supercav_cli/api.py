@@ -133,6 +133,13 @@ def resample(solution, nodes):
     return solution.t_final, states, solution.controls[idx]
 
 
+# Extra starts of a continuation step (turns: the previous turn as it is, after the stretched
+# one) get a bounded budget: near the optimum they converge in ~20 iterations; measured on the
+# 50 deg turn, the unstretched start wandered for 149 iterations and 55 s of inertia
+# corrections while the stretched one converged in 17.
+EXTRA_START_MAX_ITER = 60
+
+
 def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None, seed=None,
                on_run=None):
     """Solve the family for each value in turn (the paper's continuation): one NLP build, the
@@ -162,8 +169,8 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
         if not isinstance(guesses, list):
             guesses = [guesses]
         best, spent = None, (0, 0.0)
-        for guess in guesses:
-            sol = solver.solve(*guess)
+        for k, guess in enumerate(guesses):
+            sol = solver.solve(*guess, max_iter=None if k == 0 else EXTRA_START_MAX_ITER)
             spent = (spent[0] + sol.nlp.iterations, spent[1] + sol.nlp.wall_time)
             better = sol.success and (best is None or not best.success
                                       or sol.nlp.objective < best.nlp.objective)

@@ -107,6 +107,32 @@ def _bump(nodes):
     return np.sin(np.pi * np.asarray(nodes)) ** 2
 
 
+def _smoothstep(nodes):
+    """0 to 1 with zero slope at both ends."""
+    s = np.clip(np.asarray(nodes, float), 0.0, 1.0)
+    return s * s * (3 - 2 * s)
+
+
+# Bank of the first-guess turns: the optimal turns bank to 76-90 deg (measured, issue 4);
+# negative phi tilts b3 (the elevators' lift) towards +e2, the inside of a left turn.
+GUESS_BANK = np.radians(-80.0)
+
+
+def turn_duration_guess(heading_deg):
+    """Loosely fitted to the measured turn family: 0.77 s at 10 deg, 6.3 s at 180 deg."""
+    return 0.45 + 0.033 * abs(heading_deg)
+
+
+def turn_guess(trim, nodes, t_final, heading_deg, turn_fraction=1.0):
+    """A banked turn by heading_deg (left for positive) over the first turn_fraction of the
+    maneuver, then straight flight."""
+    s = np.asarray(nodes, float) / turn_fraction
+    bank = GUESS_BANK * np.clip(abs(heading_deg) / 30.0, 0.0, 1.0) * np.sign(heading_deg)
+    return attitude_path_guess(trim, nodes, t_final,
+                               d_psi=np.radians(heading_deg) * _smoothstep(s),
+                               phi=bank * _bump(np.clip(s, 0.0, 1.0)))
+
+
 def _constraints(model, mcfg, source):
     """Path, event, integral and extra terminal constraints declared in the YAML file."""
     known = quantity_names(model)
@@ -291,14 +317,18 @@ def turn(model, trim, mcfg, source):
         _fix_attitude(ocp, q_end)
 
     def adapt(times, states, controls, old, new):
-        # Two starts, the better optimum is kept: the previous turn as it is, and stretched in
-        # time by new/old. Turns are non-convex: in the 10..180 deg family each start alone
-        # fell once into a local optimum 0.4-0.5 s slower than its neighbours (measured).
+        # Two starts, the better optimum is kept: the previous turn stretched in time by
+        # new/old, then as it is (with a bounded budget, see api.EXTRA_START_MAX_ITER). Turns
+        # are non-convex: in the 10..180 deg family each start alone fell once into a local
+        # optimum 0.4-0.5 s slower than its neighbours (measured).
         stretch = new / old if old > 0 else 1.0
-        return [(times[-1], states, controls), (times[-1] * stretch, states, controls)]
+        return [(times[-1] * stretch, states, controls), (times[-1], states, controls)]
+
+    def first_guess(nodes, heading_deg):
+        return turn_guess(trim, nodes, turn_duration_guess(heading_deg), heading_deg)
 
     set_heading(mcfg.turn.heading_deg)
-    return Maneuver(ocp, set_heading, adapt, "heading", "deg")
+    return Maneuver(ocp, set_heading, adapt, "heading", "deg", first_guess)
 
 
 def target_path(track, angle_deg, times):
@@ -335,8 +365,24 @@ def track(model, trim, mcfg, source):
     def adapt(times, states, controls, old, new):
         return times[-1], states, controls
 
+    def first_guess(nodes, angle_deg):
+        # turn right towards the target's start (its bearing is -angle), then fly straight;
+        # the duration is the one whose end point is closest to the target at that time
+        cfg = mcfg.track
+        direct = cfg.distance / trim.speed
+        best = None
+        for t_final in np.linspace(0.8 * direct, 2.0 * direct + turn_duration_guess(angle_deg),
+                                   60):
+            fraction = min(1.0, turn_duration_guess(angle_deg) / t_final)
+            guess = turn_guess(trim, nodes, t_final, -angle_deg, fraction)
+            miss = np.linalg.norm(guess[1][-1, 6:9] - trim.state[6:9]
+                                  - target_path(cfg, angle_deg, [t_final])[0])
+            if best is None or miss < best[0]:
+                best = (miss, guess)
+        return best[1]
+
     set_angle(mcfg.track.angle_deg)
-    return Maneuver(ocp, set_angle, adapt, "angle", "deg")
+    return Maneuver(ocp, set_angle, adapt, "angle", "deg", first_guess)
 
 
 BUILDERS = {"dive": dive, "turn": turn, "track": track}

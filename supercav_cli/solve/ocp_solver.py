@@ -37,19 +37,31 @@ class OcpSolver:
         derivatives = {k: tp.functions[k] for k in ("grad_f", "jac_g", "hess_lag")}
         options = dict(solver_options or {})
         options["extra"] = {**options.get("extra", {}), **derivatives}
+        self._options = options
         self.nlp = NlpSolver(tp.nlp, ipopt_options(**options))
+        self._limited = {}  # max_iter -> the same NLP with a smaller iteration budget (~7 ms)
 
     @property
     def ocp(self):
         return self.problem.ocp
 
-    def solve(self, t_final, states, controls):
+    def _solver(self, max_iter):
+        if max_iter is None or max_iter >= self._options.get("max_iter", np.inf):
+            return self.nlp
+        if max_iter not in self._limited:
+            self._limited[max_iter] = NlpSolver(self.problem.nlp, ipopt_options(
+                **{**self._options, "max_iter": int(max_iter)}))
+        return self._limited[max_iter]
+
+    def solve(self, t_final, states, controls, max_iter=None):
+        """Solve from a guess; ``max_iter`` lowers the configured iteration budget (for
+        extra starts that are only worth a bounded effort)."""
         tp = self.problem
         lbx, ubx, lbg, ubg = tp.bounds()
         x0 = tp.pack(t_final, states.T, controls.T)
         x0 = np.clip(x0, lbx, ubx)
         p = tp.params()
-        res = self.nlp.solve(x0, lbx, ubx, lbg, ubg, p=p)
+        res = self._solver(max_iter).solve(x0, lbx, ubx, lbg, ubg, p=p)
         t, y, u = tp.unpack(res.x)
         viol = np.maximum(np.maximum(lbg - res.g, res.g - ubg), 0)
         worst, worst_name = 0.0, ""
