@@ -6,6 +6,8 @@ configs shipped with the package, so the defaults work from any directory.
 """
 
 import difflib
+import math
+import re
 import typing
 from importlib import resources
 from pathlib import Path
@@ -13,7 +15,8 @@ from pathlib import Path
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from supercav_cli.config.schema import Environment, FinTable, ModelConfig, Trim, Vehicle
+from supercav_cli.config.schema import (Environment, FieldError, FinTable, ModelConfig, Trim,
+                                        Vehicle)
 
 
 class ConfigError(Exception):
@@ -37,39 +40,82 @@ DEFAULT_MODEL_CONFIG = "default.yaml"
 
 
 # ----------------------------------------------------------------------------- YAML reading
-def read_yaml(path):
-    """Parse a YAML mapping; return (data, lines) where lines maps key paths to line numbers."""
+# key-path -> line maps of the files read so far (by path), so that checks made after
+# validation (maneuver builders, cross-file checks) can still name the line: see located()
+_LINES = {}
+
+
+def read_yaml(path, included_by=None):
+    """Parse a YAML mapping; return (data, lines) where lines maps key paths to line numbers.
+
+    ``included_by`` ("FILE:LINE: key") names the place that referred to this file, for a
+    missing file."""
     path = Path(path)
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except FileNotFoundError:
+        if included_by:
+            raise ConfigError(f"{included_by}: included file '{path}' not found (allowed: a "
+                              f"file next to the including file or a shipped config)") from None
         raise ConfigError(f"{path}: file not found") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{path}: is a folder (allowed: a YAML file)") from None
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise ConfigError(f"{path}:{line}: not UTF-8 text: byte 0x{raw[exc.start]:02x} at "
+                          f"offset {exc.start} (allowed: a UTF-8 YAML file)") from None
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
-        where = f"{path}:{mark.line + 1}" if mark else str(path)
+        where = f"{path}:{mark.line + 1}" if mark else f"{path}:1"
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ConfigError(f"{where}: YAML syntax error: {problem}") from None
+        raise ConfigError(f"{where}: YAML syntax error: {_one_line(problem)}") from None
+    if data is None and (node is None or isinstance(node, yaml.ScalarNode)):
+        raise ConfigError(f"{path}:1: the file is empty (allowed: a mapping of keys to values)")
     if not isinstance(data, dict):
-        raise ConfigError(f"{path}:1: expected a mapping of keys to values at the top level")
+        kind = {list: "a list"}.get(type(data), f"a {type(data).__name__} value")
+        raise ConfigError(f"{path}:{node.start_mark.line + 1}: (top level): expected a mapping "
+                          f"of keys to values, got {kind}")
     lines = {}
-    _record_lines(node, (), lines)
+    _record_lines(node, (), lines, path)
+    _LINES[str(path)] = lines
     return data, lines
 
 
-def _record_lines(node, loc, lines):
+def _one_line(text):
+    return " ".join(str(text).split())
+
+
+def _record_lines(node, loc, lines, path):
     lines.setdefault(loc, node.start_mark.line + 1)
     if isinstance(node, yaml.MappingNode):
+        first = {}
         for key, value in node.value:
-            lines[loc + (key.value,)] = key.start_mark.line + 1
-            _record_lines(value, loc + (key.value,), lines)
+            if isinstance(key, yaml.ScalarNode) and key.value != "<<":
+                if key.value in first:
+                    field = ".".join(str(p) for p in loc + (key.value,))
+                    raise ConfigError(f"{path}:{key.start_mark.line + 1}: {field}: duplicate key, "
+                                      f"already given on line {first[key.value]} (allowed: "
+                                      f"each key once)")
+                first[key.value] = key.start_mark.line + 1
+                lines[loc + (key.value,)] = key.start_mark.line + 1
+                _record_lines(value, loc + (key.value,), lines, path)
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
-            _record_lines(item, loc + (i,), lines)
+            _record_lines(item, loc + (i,), lines, path)
+
+
+def located(source, *loc):
+    """"FILE:LINE" of the key path ``loc`` in a file read before (for checks made after
+    validation); the line of the nearest enclosing key that exists."""
+    lines = _LINES.get(str(source))
+    return f"{source}:{_line_of(lines, loc)}" if lines is not None else str(source)
 
 
 # ----------------------------------------------------------------------------- error messages
@@ -105,8 +151,33 @@ def _find_model(annotation):
     return None
 
 
-def _describe(err, model):
-    loc = tuple(err["loc"])
+_TYPE_TAGS = {"float", "int", "str", "bool", "dict", "list", "tuple", "none"}
+
+
+def _data_loc(data, loc):
+    """The error location as a key path into the data: pydantic adds the names of union
+    members and validators (e.g. 'float', 'function-after[...]') that are not keys."""
+    out, node = [], data
+    for i, part in enumerate(loc):
+        if isinstance(node, dict) and part in node:
+            out.append(part)
+            node = node[part]
+        elif isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
+            out.append(part)
+            node = node[part]
+        elif (i == len(loc) - 1 and isinstance(part, (str, int)) and "[" not in str(part)
+              and str(part) not in _TYPE_TAGS and isinstance(node, (dict, list))):
+            out.append(part)  # a missing field (or tuple item) or an unknown key
+            node = None
+    return tuple(out)
+
+
+def _short(value):
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _describe(err, model, loc):
     if err["type"] == "extra_forbidden":
         parent = _model_at(model, loc[:-1])
         allowed = sorted(parent.model_fields) if parent else []
@@ -117,27 +188,57 @@ def _describe(err, model):
         elif allowed:
             text += f" (allowed: {', '.join(allowed)})"
         return text
-    msg = err["msg"].removeprefix("Value error, ")
     if err["type"] == "missing":
+        if loc and isinstance(loc[-1], int):
+            return f"item {loc[-1]} is missing (allowed: [min, max])"
         return "required field is missing"
+    msg = err["msg"].removeprefix("Value error, ")
     given = err.get("input")
-    if err["type"] not in ("model_type",) and not isinstance(given, (dict, list)):
-        msg += f" (got {given!r})"
+    if err["type"] == "literal_error":
+        choices = re.findall(r"'([^']*)'", str(err.get("ctx", {}).get("expected", "")))
+        hint = difflib.get_close_matches(str(given), choices, n=1)
+        msg = f"{msg} (got {_short(given)})"
+        return msg + (f" (did you mean '{hint[0]}'?)" if hint else "")
+    if err["type"] in ("float_type", "int_type", "bool_type", "string_type", "dict_type",
+                       "list_type", "tuple_type", "model_type", "float_parsing", "int_parsing",
+                       "int_from_float", "model_attributes_type"):
+        kind = type(given).__name__
+        kind = {"dict": "a mapping", "list": "a list", "str": "a string", "NoneType": "nothing",
+                "bool": "a boolean", "float": "a number", "int": "an integer"}.get(kind, kind)
+        return f"{msg} (got {kind}{'' if isinstance(given, (dict, list)) else ' ' + _short(given)})"
+    if err["type"] == "finite_number":
+        return f"{msg} (got {_short(given)}; allowed: a finite number, not NaN or inf)"
+    if not isinstance(given, (dict, list)) and err["type"] != "value_error":
+        msg += f" (got {_short(given)})"
     return msg
 
 
-def format_validation_error(exc, model, source, lines, prefix=(), overrides=None):
+def format_validation_error(exc, model, source, lines, prefix=(), overrides=None, data=None):
     """One line for the first error of a pydantic ValidationError; a misspelt key comes first,
-    since it also explains the 'missing' error of the field it was meant to be."""
+    since it also explains the 'missing' error of the field it was meant to be.
+
+    ``overrides`` maps a key path to the option that set it: a string (e.g. "--depth"), or
+    (location, label) to report it at another file's line under another field name."""
     errors = exc.errors()
     err = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
-    loc = tuple(p for p in err["loc"] if p != "function-after")
+    loc = tuple(err["loc"])
+    loc = _data_loc(data, loc) if data is not None else tuple(
+        p for p in loc if not str(p).startswith("function-"))
+    cause = (err.get("ctx") or {}).get("error")
+    if isinstance(cause, FieldError):
+        loc = loc + cause.loc
     full = prefix + loc
     field = ".".join(str(p) for p in full) or "(top level)"
-    option = (overrides or {}).get(full)
+    text = _one_line(_describe(err, model, loc))
+    overrides = overrides or {}
+    option = overrides.get(full) or next(
+        (o for k, o in overrides.items() if full and k[:len(full)] == full), None)
+    if isinstance(option, tuple):
+        where, label = option
+        return f"{where}: {label}: {text}"
     if option:
-        return f"{option}: {field}: {_describe(err, model)}"
-    return f"{source}:{_line_of(lines, loc)}: {field}: {_describe(err, model)}"
+        return f"{option}: {field}: {text}"
+    return f"{source}:{_line_of(lines, loc)}: {field}: {text}"
 
 
 def validate(model, data, source, lines, prefix=(), overrides=None):
@@ -145,7 +246,7 @@ def validate(model, data, source, lines, prefix=(), overrides=None):
         return model.model_validate(data)
     except ValidationError as exc:
         raise ConfigError(format_validation_error(exc, model, source, lines, prefix,
-                                                  overrides)) from None
+                                                  overrides, data)) from None
 
 
 # ----------------------------------------------------------------------------- includes
@@ -158,17 +259,28 @@ def resolve_path(name, base_dir):
     return shipped if shipped.exists() else candidate
 
 
+def _include(value, key, source, lines, base_dir, loc=None):
+    """(path, data, lines) of a file named at ``loc`` (default (key,)) of ``source``."""
+    loc = loc or (key,)
+    field = ".".join(str(p) for p in loc)
+    if not value.strip():
+        raise ConfigError(f"{source}:{_line_of(lines, loc)}: {field}: empty file name "
+                          f"(allowed: a file name or a mapping)")
+    path = resolve_path(value, base_dir)
+    data, sub_lines = read_yaml(path, included_by=f"{source}:{_line_of(lines, loc)}: {field}")
+    return path, data, sub_lines
+
+
 def _section(value, key, source, lines, base_dir):
     """A section given inline (mapping) or as a file name: (data, source, lines, prefix)."""
     if isinstance(value, dict):
         sub = {k[1:]: v for k, v in lines.items() if k[:1] == (key,)}
         return value, source, sub, (key,)
     if isinstance(value, str):
-        path = resolve_path(value, base_dir)
-        data, sub_lines = read_yaml(path)
+        path, data, sub_lines = _include(value, key, source, lines, base_dir)
         return data, path, sub_lines, ()
     raise ConfigError(f"{source}:{_line_of(lines, (key,))}: {key}: expected a file name or a "
-                      f"mapping (got {value!r})")
+                      f"mapping (got {_short(value)})")
 
 
 # ----------------------------------------------------------------------------- model config
@@ -186,20 +298,28 @@ def load_model_config(path=None, speed=None, sigma=None):
         if key not in TOP_KEYS:
             hint = difflib.get_close_matches(str(key), sorted(TOP_KEYS), n=1)
             extra = f" (did you mean '{hint[0]}'?)" if hint else f" (allowed: {', '.join(sorted(TOP_KEYS))})"
-            raise ConfigError(f"{path}:{_line_of(lines, (key,))}: unknown key '{key}'{extra}")
+            raise ConfigError(f"{path}:{_line_of(lines, (key,))}: {key}: unknown key "
+                              f"'{key}'{extra}")
     for key in ("vehicle", "environment"):
         if key not in data:
-            raise ConfigError(f"{path}:1: {key}: required field is missing")
+            raise ConfigError(f"{path}:1: {key}: required field is missing (allowed: a file "
+                              f"name or a mapping)")
     base = path.parent
 
     vdata, vsource, vlines, vprefix = _section(data["vehicle"], "vehicle", path, lines, base)
     vdata = dict(vdata)
     coeffs = vdata.get("fins", {}).get("coefficients") if isinstance(vdata.get("fins"), dict) else None
     if isinstance(coeffs, dict) and isinstance(coeffs.get("table"), str):
-        tpath = resolve_path(coeffs["table"], Path(vsource).parent)
-        tdata, tlines = read_yaml(tpath)
+        tloc = ("fins", "coefficients", "table")
+        tpath, tdata, tlines = _include(coeffs["table"], "table", vsource, vlines,
+                                        Path(vsource).parent, loc=tloc)
         table = validate(FinTable, tdata, tpath, tlines)
         vdata["fins"] = {**vdata["fins"], "coefficients": {**coeffs, "table": table.model_dump()}}
+    elif isinstance(coeffs, dict) and not isinstance(coeffs.get("table"), (dict, type(None))):
+        tloc = ("fins", "coefficients", "table")
+        raise ConfigError(f"{vsource}:{_line_of(vlines, tloc)}: "
+                          f"{'.'.join(vprefix + tloc)}: expected a file name or a mapping (got "
+                          f"{_short(coeffs['table'])})")
     vehicle = validate(Vehicle, vdata, vsource, vlines, prefix=vprefix)
 
     edata, esource, elines, eprefix = _section(data["environment"], "environment", path, lines,
@@ -211,16 +331,17 @@ def load_model_config(path=None, speed=None, sigma=None):
     environment = validate(Environment, edata, esource, elines, prefix=eprefix,
                            overrides=overrides)
 
-    tdata = data.get("trim") or {}
+    tdata = data.get("trim")
+    tdata = {} if tdata is None else tdata
     if not isinstance(tdata, dict):
-        raise ConfigError(f"{path}:{_line_of(lines, ('trim',))}: trim: expected a mapping")
+        raise ConfigError(f"{path}:{_line_of(lines, ('trim',))}: trim: expected a mapping "
+                          f"(got {_short(tdata)})")
     overrides = {}
     if speed is not None:
         tdata = {**tdata, "speed": speed}
         overrides[("trim", "speed")] = "--speed"
-    tlines = {("trim",) + k[1:]: v for k, v in lines.items() if k[:1] == ("trim",)}
-    trim = validate(Trim, tdata, path, {k[1:]: v for k, v in tlines.items()}, prefix=("trim",),
-                    overrides=overrides)
+    tlines = {k[1:]: v for k, v in lines.items() if k[:1] == ("trim",)}
+    trim = validate(Trim, tdata, path, tlines, prefix=("trim",), overrides=overrides)
     return ModelConfig(vehicle=vehicle, environment=environment, trim=trim)
 
 
@@ -230,28 +351,111 @@ def dump_config(config):
 
 
 # ----------------------------------------------------------------------------- maneuvers
-def load_maneuver_config(path, overrides=None):
+def load_maneuver_config(path, overrides=None, family=None, model_config=None):
     """A maneuver YAML file validated against schema.Maneuver.
 
-    ``overrides`` maps dotted field paths to (value, option name), e.g.
+    ``overrides`` maps dotted field paths to (value, option), e.g.
     {"dive.depth": (50.0, "--depth")}: the value replaces the file's, and an invalid one is
-    reported against the command-line option.
+    reported against the option (a name, or (location, label): see format_validation_error).
+    ``family``: the family the caller runs (the file must be one). ``model_config``: also check
+    the names and bounds that depend on the vehicle (check_maneuver), before any solve.
     """
     from supercav_cli.config.schema import Maneuver
 
     path = Path(path)
     data, lines = read_yaml(path)
+    if family is not None and data.get("family") != family and isinstance(data.get("family"), str) \
+            and data["family"] in ("dive", "turn", "track"):
+        raise ConfigError(f"{path}:{_line_of(lines, ('family',))}: family: this is a "
+                          f"'{data['family']}' maneuver file (allowed here: {family}; use "
+                          f"'supercav {data['family']}')")
     named = {}
     for dotted, (value, option) in (overrides or {}).items():
         keys = dotted.split(".")
         node = data
-        for k in keys[:-1]:
-            if not isinstance(node.get(k), dict):
+        for depth, k in enumerate(keys[:-1]):
+            if node.get(k) is None:
                 node[k] = {}
+            elif not isinstance(node[k], dict):
+                where = ".".join(keys[:depth + 1])
+                raise ConfigError(f"{path}:{_line_of(lines, keys[:depth + 1])}: {where}: "
+                                  f"expected a mapping (got {_short(node[k])})")
             node = node[k]
         node[keys[-1]] = value
         named[tuple(keys)] = option
-    return validate(Maneuver, data, path, lines, overrides=named), path
+    mcfg = validate(Maneuver, data, path, lines, overrides=named)
+    if model_config is not None:
+        check_maneuver(mcfg, model_config, path)
+    return mcfg, path
+
+
+STATE_NAMES = ("u", "v", "w", "p", "q", "r", "x", "y", "z", "q0", "q1", "q2", "q3")
+DERIVED_QUANTITIES = ("depth", "speed", "alpha_p", "h_p", "psi", "theta", "phi")
+
+
+def _unknown(kind, name, known):
+    hint = difflib.get_close_matches(str(name), list(known), n=1)
+    extra = f"did you mean '{hint[0]}'?" if hint else f"allowed: {', '.join(known)}"
+    return f"unknown {kind} '{name}' ({extra})"
+
+
+def check_maneuver(mcfg, cfg, source):
+    """The checks of a maneuver that need the vehicle: control, state and quantity names,
+    held controls within their bounds, and the bounds that the start (the level trim at
+    trim.speed, heading 0, depth 0) certainly violates. Raises ConfigError naming the line."""
+    controls = cfg.control_names()
+    lo, hi, _ = (dict(zip(controls, a)) for a in cfg.control_limits())
+    for name, act in mcfg.actuators.items():
+        if name not in controls:
+            raise ConfigError(f"{located(source, 'actuators', name)}: actuators.{name}: "
+                              f"{_unknown('control', name, controls)}")
+        lo[name], hi[name], _r = act.si()
+    for name, value in mcfg.fixed_controls.items():
+        if name not in controls:
+            raise ConfigError(f"{located(source, 'fixed_controls', name)}: fixed_controls.{name}:"
+                              f" {_unknown('control', name, controls)}")
+        if not lo[name] <= value <= hi[name]:
+            raise ConfigError(f"{located(source, 'fixed_controls', name)}: fixed_controls.{name}:"
+                              f" {value:g} is outside the actuator bounds (allowed: "
+                              f"[{lo[name]:g}, {hi[name]:g}])")
+    if mcfg.dive is not None:
+        for i, name in enumerate(mcfg.dive.lateral_controls):
+            if name not in controls:
+                raise ConfigError(f"{located(source, 'dive', 'lateral_controls', i)}: "
+                                  f"dive.lateral_controls.{i}: "
+                                  f"{_unknown('control', name, controls)}")
+    # the start: level trim at trim.speed; |pitch| <= max_pitch and the flight path is level,
+    # so u lies in [speed cos(max_pitch), speed]; these states are known exactly
+    speed = cfg.trim.speed
+    known = {"v": 0.0, "p": 0.0, "q": 0.0, "r": 0.0, "x": 0.0, "y": 0.0, "z": 0.0, "q1": 0.0,
+             "q3": 0.0, "depth": 0.0, "speed": speed, "psi": 0.0, "phi": 0.0}
+    u_range = (speed * math.cos(math.radians(cfg.trim.max_pitch_deg)), speed)
+    for name, (a, b) in mcfg.state_bounds.items():
+        where = f"{located(source, 'state_bounds', name)}: state_bounds.{name}"
+        if name not in STATE_NAMES:
+            raise ConfigError(f"{where}: {_unknown('state', name, STATE_NAMES)}")
+        start = known.get(name)
+        if start is not None and not a <= start <= b:
+            raise ConfigError(f"{where}: the start value {start:g} (level trim) lies outside "
+                              f"[{a:g}, {b:g}] (allowed: bounds that contain the start)")
+        if name == "u" and (b < u_range[0] or a > u_range[1]):
+            raise ConfigError(f"{where}: the trim value of u (between {u_range[0]:.4g} and "
+                              f"{u_range[1]:g} m/s at trim.speed {speed:g}) lies outside "
+                              f"[{a:g}, {b:g}] (allowed: bounds that contain the start)")
+    quantities = list(STATE_NAMES) + list(controls) + list(DERIVED_QUANTITIES)
+    for section in ("path", "events", "integrals", "terminal"):
+        for k, bound in enumerate(getattr(mcfg, section)):
+            where = f"{located(source, section, k, 'quantity')}: {section}.{k}.quantity"
+            if bound.quantity not in quantities:
+                raise ConfigError(f"{where}: {_unknown('quantity', bound.quantity, quantities)}")
+            start = known.get(bound.quantity)
+            at_start = section == "path" or (section == "events" and bound.s == 0)
+            a, b = bound.si()
+            if at_start and start is not None and not a <= start <= b:
+                raise ConfigError(f"{located(source, section, k)}: {section}.{k}: the start "
+                                  f"value of {bound.quantity} ({start:g}, level trim) lies "
+                                  f"outside [{a:g}, {b:g}] (allowed: bounds that contain "
+                                  f"the start)")
 
 
 def model_config_from_yaml(text, source):

@@ -7,11 +7,39 @@ import math
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
 
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+# Numbers are strict: YAML gives real numbers, so a quoted "150" or a `yes` is a mistake, not
+# something to convert (an int is accepted where a float is expected). NaN and inf are refused.
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False, strict=True)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False, strict=True)]
+Finite = Annotated[float, Field(allow_inf_nan=False, strict=True)]
+
+
+def Count(**limits):
+    """A strict integer (no 2.0, "2" or true) with the given bounds (ge=, le=, gt=)."""
+    return Annotated[int, Field(strict=True, **limits)]
+
+
+class FieldError(ValueError):
+    """A model-level check that blames one field: ``loc`` is relative to the model, so the
+    loader can report the line of that field instead of the line of the model."""
+
+    def __init__(self, loc, message):
+        super().__init__(message)
+        self.loc = tuple(loc)
+
+
+def _ordered_pair(pair):
+    lo, hi = pair
+    if lo > hi:
+        raise ValueError(f"min {lo:g} is above max {hi:g} (allowed: [min, max] with min <= max)")
+    return pair
+
+
+def _first_not_increasing(values):
+    """Index of the first value that is not above its predecessor, or None."""
+    return next((i for i in range(1, len(values)) if not values[i] > values[i - 1]), None)
 
 
 class Strict(BaseModel):
@@ -46,16 +74,20 @@ class FinTable(Strict):
     @classmethod
     def _increasing(cls, grid):
         if len(grid) < 4:
-            raise ValueError(f"needs at least 4 points for a cubic spline, got {len(grid)}")
-        if any(b <= a for a, b in zip(grid, grid[1:])):
-            raise ValueError("must be strictly increasing")
+            raise ValueError(f"needs at least 4 points for a cubic spline, got {len(grid)} "
+                             f"(allowed: 4 or more strictly increasing values)")
+        i = _first_not_increasing(grid)
+        if i is not None:
+            raise ValueError(f"must be strictly increasing, but item {i} ({grid[i]:g}) follows "
+                             f"{grid[i - 1]:g}")
         return grid
 
     @field_validator("immersion")
     @classmethod
     def _unit_range(cls, grid):
         if grid[0] > 0 or grid[-1] < 1:
-            raise ValueError("must cover the immersion range [0, 1]")
+            raise ValueError(f"must cover the immersion range [0, 1], got [{grid[0]:g}, "
+                             f"{grid[-1]:g}] (allowed: first <= 0, last >= 1)")
         return grid
 
     @model_validator(mode="after")
@@ -65,11 +97,13 @@ class FinTable(Strict):
             values = getattr(self, name)
             if values is None:
                 continue
-            rows = len(values)
-            cols = {len(r) for r in values}
-            if rows != want[0] or cols != {want[1]}:
-                raise ValueError(f"{name}: table must be {want[0]} rows (alpha_deg) x "
-                                 f"{want[1]} columns (immersion)")
+            if len(values) != want[0]:
+                raise FieldError((name,), f"has {len(values)} rows, allowed: {want[0]} rows "
+                                 f"(one per alpha_deg value) of {want[1]} columns (immersion)")
+            for i, row in enumerate(values):
+                if len(row) != want[1]:
+                    raise FieldError((name, i), f"row has {len(row)} values, allowed: "
+                                     f"{want[1]} (one per immersion value)")
         return self
 
 
@@ -80,18 +114,20 @@ class LinearFinModel(Strict):
 
 class FinCoefficients(Strict):
     model: Literal["table", "linear"] = "table"
-    table: str | FinTable | None = None  # a file path (resolved at load time) or inline
+    table: FinTable | None = None  # in YAML a file name (resolved by the loader) or inline
     linear: LinearFinModel | None = None
     # singular values of the spline coefficients below this (relative) are dropped: see
     # TableFinCoefficients; raise it (e.g. 1e-6) to speed up a noisy measured table
-    rank_tolerance: Annotated[float, Field(gt=0, lt=1)] = 1e-10
+    rank_tolerance: Annotated[float, Field(gt=0, lt=1, strict=True)] = 1e-10
 
     @model_validator(mode="after")
     def _has_data(self):
         if self.model == "table" and self.table is None:
-            raise ValueError("model 'table' needs 'table' (a file or an inline table)")
+            raise FieldError(("table",), "required by model 'table' (allowed: a file name or "
+                             "an inline table)")
         if self.model == "linear" and self.linear is None:
-            raise ValueError("model 'linear' needs 'linear: {normal_slope, axial}'")
+            raise FieldError(("linear",), "required by model 'linear' (allowed: a mapping "
+                             "{normal_slope, axial})")
         return self
 
 
@@ -106,6 +142,16 @@ class Fins(Strict):
     root_from_nose: Positive  # m, aft of the nose
     coefficients: FinCoefficients
     layout: list[Fin] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _unique_names(self):
+        seen = {}
+        for i, fin in enumerate(self.layout):
+            if fin.name in seen:
+                raise FieldError(("layout", i, "name"), f"fin name '{fin.name}' is already used "
+                                 f"by layout.{seen[fin.name]} (allowed: unique names)")
+            seen[fin.name] = i
+        return self
 
 
 class Planing(Strict):
@@ -130,12 +176,19 @@ class Actuator(Strict):
         si = [self.min, self.max, self.rate]
         deg = [self.min_deg, self.max_deg, self.rate_deg]
         if any(v is not None for v in si) == any(v is not None for v in deg):
-            raise ValueError("give either min/max/rate (SI) or min_deg/max_deg/rate_deg")
+            raise ValueError("give either min/max/rate (SI) or min_deg/max_deg/rate_deg, "
+                             "not both and not neither")
         lo, hi, _ = self.si()
         if lo is None or hi is None:
-            raise ValueError("needs both a minimum and a maximum")
-        if lo > hi:
-            raise ValueError(f"minimum {lo:g} is above maximum {hi:g}")
+            which = "min" if lo is None else "max"
+            if deg[0] is not None or deg[1] is not None or deg[2] is not None:
+                which += "_deg"
+            raise FieldError((which,), "required: an actuator needs both a minimum and a maximum")
+        if not lo < hi:
+            lo_name, hi_name = ("min_deg", "max_deg") if self.min_deg is not None else ("min", "max")
+            lo_v, hi_v = getattr(self, lo_name), getattr(self, hi_name)
+            raise FieldError((lo_name,), f"{lo_name} {lo_v:g} is not below {hi_name} {hi_v:g} "
+                             f"(allowed: min < max; hold a control with fixed_controls)")
         return self
 
     def si(self):
@@ -162,19 +215,42 @@ class Vehicle(Strict):
 
     @model_validator(mode="after")
     def _geometry(self):
-        if not self.cg_from_nose < self.length:
-            raise ValueError(f"cg_from_nose {self.cg_from_nose:g} must lie on the body "
-                             f"(0 < cg_from_nose < length = {self.length:g})")
+        for name in ("cg_from_nose", "thrust_from_nose"):
+            value = getattr(self, name)
+            if not value <= self.length if name == "thrust_from_nose" else not value < self.length:
+                raise FieldError((name,), f"{value:g} is not on the body (allowed: 0 < {name} "
+                                 f"{'<=' if name == 'thrust_from_nose' else '<'} length = "
+                                 f"{self.length:g})")
+        if not self.cavitator.from_nose < self.length:
+            raise FieldError(("cavitator", "from_nose"), f"{self.cavitator.from_nose:g} is not on "
+                             f"the body (allowed: 0 <= from_nose < length = {self.length:g})")
         if not self.fins.root_from_nose <= self.length:
-            raise ValueError("fins.root_from_nose must not be behind the transom (length)")
-        needed = {"thrust", "cavitator"} | {c for f in self.fins.layout for c in f.mixing}
-        missing = sorted(needed - set(self.actuators))
+            raise FieldError(("fins", "root_from_nose"), f"{self.fins.root_from_nose:g} is behind "
+                             f"the transom (allowed: 0 < root_from_nose <= length = "
+                             f"{self.length:g})")
+        if not self.diameter < self.length:
+            raise FieldError(("diameter",), f"{self.diameter:g} is not below length "
+                             f"{self.length:g} (allowed: a slender body, diameter < length)")
+        mixing = [c for f in self.fins.layout for c in f.mixing]
+        for i, fin in enumerate(self.fins.layout):
+            for c in fin.mixing:
+                if c in ("thrust", "cavitator"):
+                    raise FieldError(("fins", "layout", i, "mixing", c), f"'{c}' is not a fin "
+                                     f"control (allowed: names other than thrust and cavitator)")
+        needed = ["thrust", "cavitator"] + [c for i, c in enumerate(mixing) if c not in mixing[:i]]
+        for name in self.actuators:
+            if name not in needed:
+                import difflib
+
+                hint = difflib.get_close_matches(name, needed, n=1)
+                extra = f"did you mean '{hint[0]}'?" if hint else f"allowed: {', '.join(needed)}"
+                raise FieldError(("actuators", name), f"unknown control '{name}' drives nothing "
+                                 f"({extra}; fin controls are the names in fins.layout mixing)")
+        missing = [c for c in needed if c not in self.actuators]
         if missing:
-            raise ValueError(f"actuators: missing limits for control(s) {', '.join(missing)}")
-        unused = sorted(set(self.actuators) - needed)
-        if unused:
-            raise ValueError(f"actuators: {', '.join(unused)} drive nothing (known controls: "
-                             f"{', '.join(sorted(needed))})")
+            raise FieldError(("actuators",), f"missing limits for control(s) "
+                             f"{', '.join(missing)} (allowed: one entry per control: "
+                             f"{', '.join(needed)})")
         return self
 
 
@@ -182,15 +258,15 @@ class Environment(Strict):
     water_density: Positive  # kg/m^3
     gravity: Positive  # m/s^2
     kinematic_viscosity: Positive  # m^2/s
-    cavitation_number: Annotated[float, Field(gt=0, lt=1)]  # sigma, fixed for all maneuvers
+    cavitation_number: Annotated[float, Field(gt=0, lt=1, strict=True)]  # sigma, fixed
     cavitator_drag_coefficient: Positive  # C_D0 of the disk at sigma = 0
 
 
 class IpoptOptions(Strict):
     tol: Positive = 1e-8
-    max_iter: Annotated[int, Field(gt=0)] = 500
+    max_iter: Count(gt=0) = 500
     max_wall_time: Positive = 300.0  # s
-    print_level: Annotated[int, Field(ge=0, le=12)] = 0
+    print_level: Count(ge=0, le=12) = 0
     # adaptive: measured on the first dive step from the trim guess, 350 iterations instead
     # of 896 with IPOPT's default monotone strategy, same optimum
     mu_strategy: Literal["adaptive", "monotone"] = "adaptive"
@@ -199,9 +275,10 @@ class IpoptOptions(Strict):
 class Trim(Strict):
     """Level steady flight at ``speed``; ``extra_condition`` makes the trim unique (spec 8)."""
 
-    speed: Positive = 85.0  # m/s
+    # m/s; the model is incompressible, so well below the speed of sound in water
+    speed: Annotated[float, Field(gt=0, lt=1000, allow_inf_nan=False, strict=True)] = 85.0
     extra_condition: Literal["least_deflection", "least_thrust", "zero_pitch"] = "least_deflection"
-    max_pitch_deg: Positive = 15.0
+    max_pitch_deg: Annotated[float, Field(gt=0, lt=90, allow_inf_nan=False, strict=True)] = 15.0
     solver: IpoptOptions = IpoptOptions(tol=1e-10)
 
 
@@ -244,9 +321,13 @@ class QuantityBound(Strict):
             raise ValueError("give min/max or min_deg/max_deg, not both")
         lo, hi = self.si()
         if lo == -math.inf and hi == math.inf:
-            raise ValueError("needs a min or a max")
+            raise ValueError("needs a min or a max (allowed keys: min, max, min_deg, max_deg)")
         if lo > hi:
-            raise ValueError(f"min {lo:g} is above max {hi:g}")
+            name = "min_deg" if self.min_deg is not None or self.max_deg is not None else "min"
+            raise FieldError((name,), f"{name} {getattr(self, name):g} is above "
+                             f"{name.replace('min', 'max')} "
+                             f"{getattr(self, name.replace('min', 'max')):g} "
+                             f"(allowed: min <= max)")
         return self
 
     def si(self):
@@ -259,11 +340,11 @@ class QuantityBound(Strict):
 
 
 class EventBound(QuantityBound):
-    s: Annotated[float, Field(ge=0, le=1)]  # normalized time t / T of the event
+    s: Annotated[float, Field(ge=0, le=1, strict=True)]  # normalized time t / T of the event
 
 
 class Grid(Strict):
-    intervals: Annotated[int, Field(ge=2, le=20000)] = 80
+    intervals: Count(ge=2, le=20000) = 80
     spacing: Literal["uniform", "geometric"] = "uniform"
     ratio: Positive = 1.0  # geometric: each step is ratio x the previous one
     nodes: list[Finite] | None = None  # explicit normalized nodes 0 = s_0 < ... < s_n = 1
@@ -274,12 +355,27 @@ class Grid(Strict):
         if nodes is None:
             return nodes
         if len(nodes) < 3:
-            raise ValueError("needs at least 3 nodes")
+            raise ValueError(f"needs at least 3 nodes, got {len(nodes)} (allowed: "
+                             f"0 = s_0 < s_1 < ... < s_n = 1, n >= 2)")
         if abs(nodes[0]) > 1e-12 or abs(nodes[-1] - 1) > 1e-12:
-            raise ValueError("must start at 0 and end at 1")
-        if any(b <= a for a, b in zip(nodes, nodes[1:])):
-            raise ValueError("must be strictly increasing")
+            raise ValueError(f"must start at 0 and end at 1, got {nodes[0]:g} .. {nodes[-1]:g}")
+        i = _first_not_increasing(nodes)
+        if i is not None:
+            raise ValueError(f"must be strictly increasing, but item {i} ({nodes[i]:g}) follows "
+                             f"{nodes[i - 1]:g}")
         return nodes
+
+    @model_validator(mode="after")
+    def _geometric(self):
+        if self.spacing == "uniform" and self.ratio != 1.0:
+            raise FieldError(("ratio",), f"{self.ratio:g} has no effect with uniform spacing "
+                             f"(allowed: spacing: geometric, or no ratio)")
+        if self.nodes is not None and "intervals" in self.model_fields_set \
+                and self.intervals != len(self.nodes) - 1:
+            raise FieldError(("intervals",), f"{self.intervals} does not match the "
+                             f"{len(self.nodes)} nodes given (allowed: len(nodes) - 1, or "
+                             f"leave intervals out)")
+        return self
 
 
 class FinalTime(Strict):
@@ -290,7 +386,11 @@ class FinalTime(Strict):
     @model_validator(mode="after")
     def _order(self):
         if self.min > self.max:
-            raise ValueError(f"min {self.min:g} is above max {self.max:g}")
+            raise FieldError(("min",), f"{self.min:g} is above max {self.max:g} "
+                             f"(allowed: min <= max)")
+        if not self.min <= self.guess <= self.max:
+            raise FieldError(("guess",), f"{self.guess:g} is outside [min, max] = "
+                             f"[{self.min:g}, {self.max:g}]")
         return self
 
 
@@ -309,7 +409,9 @@ class Continuation(Strict):
     @model_validator(mode="after")
     def _order(self):
         if self.min_step > min(self.first_step, self.step):
-            raise ValueError("min_step must not exceed first_step and step")
+            raise FieldError(("min_step",), f"{self.min_step:g} exceeds first_step or step "
+                             f"(allowed: min_step <= min(first_step, step) = "
+                             f"{min(self.first_step, self.step):g})")
         return self
 
 
@@ -366,7 +468,8 @@ class Maneuver(Strict):
     cost: Cost = Cost()
     actuators: dict[str, Actuator] = {}  # override the vehicle's limits for this maneuver
     fixed_controls: dict[str, Finite] = {}  # SI values held constant over the maneuver
-    state_bounds: dict[str, tuple[Finite, Finite]] = {}  # path bounds on states (SI)
+    # path bounds on states (SI), [min, max]
+    state_bounds: dict[str, Annotated[tuple[Finite, Finite], AfterValidator(_ordered_pair)]] = {}
     path: list[QuantityBound] = []
     events: list[EventBound] = []
     integrals: list[QuantityBound] = []
@@ -387,8 +490,11 @@ class Maneuver(Strict):
     @model_validator(mode="after")
     def _family_section(self):
         if getattr(self, self.family) is None:
-            raise ValueError(f"family '{self.family}' needs a '{self.family}' section")
-        for name, (lo, hi) in self.state_bounds.items():
-            if lo > hi:
-                raise ValueError(f"state_bounds.{name}: min {lo:g} is above max {hi:g}")
+            raise FieldError(("family",), f"family '{self.family}' needs a '{self.family}' "
+                             f"section (allowed: add '{self.family}:' with its target)")
+        for other in ("dive", "turn", "track"):
+            if other != self.family and other in self.model_fields_set \
+                    and getattr(self, other) is not None:
+                raise FieldError((other,), f"section '{other}' is not used by family "
+                                 f"'{self.family}' (allowed: only a '{self.family}' section)")
         return self
