@@ -115,9 +115,11 @@ def grid_nodes(grid):
     return uniform_grid(grid.intervals)
 
 
-def load_maneuver(family, path=None, overrides=None):
+def load_maneuver(family, path=None, overrides=None, cfg=None):
+    """The maneuver file of ``family`` (default: the shipped one), validated; with the model
+    config ``cfg`` also checked against the vehicle (names, bounds at the start)."""
     path = Path(path) if path is not None else package_config(f"maneuvers/{family}.yaml")
-    return load_maneuver_config(path, overrides)
+    return load_maneuver_config(path, overrides, family=family, model_config=cfg)
 
 
 def resample(solution, nodes):

@@ -151,7 +151,7 @@ def _solve_and_write(family, overrides, config, maneuver, speed, output, overwri
 
     check_writable(output, overwrite)
     cfg, model = api.load_model(config, speed=speed)
-    mcfg, source = api.load_maneuver(family, maneuver, overrides)
+    mcfg, source = api.load_maneuver(family, maneuver, overrides, cfg)
     if thrust_fixed is not None:
         if not 0 < thrust_fixed <= 1:
             raise ConfigError(f"--thrust-fixed: must be a fraction in (0, 1] of the maximum "

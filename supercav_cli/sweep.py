@@ -9,19 +9,20 @@ killed at any moment leaves a readable output with the cases merged so far, and 
 skips the cases already in it (and the parts left behind).
 """
 
+import difflib
 import json
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 import h5py
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationError, model_validator
 
 from supercav_cli import __version__
 from supercav_cli.config.loader import ConfigError, read_yaml, resolve_path, validate
-from supercav_cli.config.schema import Strict
+from supercav_cli.config.schema import FieldError, Finite, Strict
 from supercav_cli.io import hdf5
 
 FAMILY_PARAMETER = {"dive": "depth", "turn": "heading", "track": "angle"}
@@ -34,17 +35,31 @@ class SweepFile(Strict):
     maneuver: str | None = None  # maneuver file; default: the family's shipped one
     config: str | None = None  # model config; default: the shipped default.yaml
     parameter: str  # the family parameter (depth, heading, angle) or alpha (rate weight)
-    chains: list[list[float]] = Field(min_length=1)
-    settings: dict[str, float | int | str | bool] = {}  # dotted maneuver-file overrides
+    chains: list[Annotated[list[Finite], Field(min_length=1)]] = Field(min_length=1)
+    settings: dict[str, Annotated[float, Field(strict=True, allow_inf_nan=False)] | int | str
+                   | bool] = {}  # dotted maneuver-file overrides
 
     @model_validator(mode="after")
     def _check(self):
-        allowed = {FAMILY_PARAMETER[self.family], "alpha"}
+        allowed = sorted({FAMILY_PARAMETER[self.family], "alpha"})
         if self.parameter not in allowed:
-            raise ValueError(f"parameter '{self.parameter}' does not vary in a {self.family} "
-                             f"family (allowed: {', '.join(sorted(allowed))})")
-        if any(len(c) == 0 for c in self.chains):
-            raise ValueError("chains: every chain needs at least one value")
+            hint = difflib.get_close_matches(self.parameter, allowed, n=1)
+            raise FieldError(("parameter",), f"parameter '{self.parameter}' does not vary in a "
+                             f"{self.family} family ("
+                             f"{f'did you mean {hint[0]!r}?; ' if hint else ''}allowed: "
+                             f"{', '.join(allowed)})")
+        seen = {}
+        for i, chain in enumerate(self.chains):
+            for j, value in enumerate(chain):
+                if value in seen:
+                    raise FieldError(("chains", i, j), f"value {value:g} is already in "
+                                     f"chains.{seen[value][0]}.{seen[value][1]} (allowed: each "
+                                     f"value once)")
+                seen[value] = (i, j)
+        field = FAMILY_FIELD[self.family] if self.parameter != "alpha" else "cost.rate_weight"
+        if field in self.settings:
+            raise FieldError(("settings", field), f"'{field}' is the swept parameter "
+                             f"(allowed: set its values in chains)")
         return self
 
     def cases(self):
@@ -62,6 +77,50 @@ def load_sweep(path):
     data, lines = read_yaml(path)
     sweep = validate(SweepFile, data, path, lines)
     return sweep, path
+
+
+def check_sweep(sweep, sweep_path):
+    """Everything a sweep refers to, before anything is solved or written: the model config,
+    the maneuver file with the settings applied (errors reported at the setting's line), and
+    every chain value as the family parameter (its allowed range)."""
+    from supercav_cli.config.loader import (check_maneuver, load_maneuver_config,
+                                            load_model_config, located)
+    from supercav_cli.config.schema import Maneuver
+
+    sweep_path = Path(sweep_path)
+    files = {}
+    for key, default in (("config", "default.yaml"),
+                         ("maneuver", f"maneuvers/{sweep.family}.yaml")):
+        path = _resolve(getattr(sweep, key), sweep_path, default)
+        if not path.exists():
+            raise ConfigError(f"{located(sweep_path, key)}: {key}: file "
+                              f"'{getattr(sweep, key)}' not found (allowed: a path relative to "
+                              f"the sweep file or a shipped config)")
+        files[key] = path
+    cfg = load_model_config(files["config"])
+    overrides = {k: (v, (located(sweep_path, "settings", k), f"settings.{k}"))
+                 for k, v in sweep.settings.items()}
+    try:
+        mcfg, source = load_maneuver_config(files["maneuver"], overrides, family=sweep.family)
+    except ConfigError as exc:
+        if str(exc).startswith(f"{files['maneuver']}:") and "family:" in str(exc):
+            raise ConfigError(f"{located(sweep_path, 'maneuver')}: maneuver: {exc}") from None
+        raise
+    check_maneuver(mcfg, cfg, source)
+    field = FAMILY_FIELD[sweep.family] if sweep.parameter != "alpha" else "cost.rate_weight"
+    section, key = field.split(".")
+    base = mcfg.model_dump()
+    for i, chain in enumerate(sweep.chains):
+        for j, value in enumerate(chain):
+            data = {**base, section: {**base[section], key: value}}
+            try:
+                Maneuver.model_validate(data)
+            except ValidationError as exc:
+                err = exc.errors()[0]
+                msg = err["msg"].removeprefix("Value error, ")
+                raise ConfigError(f"{located(sweep_path, 'chains', i, j)}: chains.{i}.{j}: "
+                                  f"{msg} (got {value:g} as {field})") from None
+    return cfg, mcfg
 
 
 def _resolve(name, sweep_path, default):
@@ -217,6 +276,7 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
               command_line="", on_case=None):
     """Run (or complete) a sweep; returns {case: summary row} of the whole output."""
     sweep, sweep_path = load_sweep(sweep_path)
+    check_sweep(sweep, sweep_path)  # every input error before anything is written
     output = Path(output)
     if output.exists() and not (resume or overwrite):
         raise hdf5.OutputError(f"{output}: file exists; pass --resume to complete it or "
