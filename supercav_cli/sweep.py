@@ -85,6 +85,7 @@ def check_sweep(sweep, sweep_path):
     every chain value as the family parameter (its allowed range)."""
     from supercav_cli.config.loader import (check_maneuver, load_maneuver_config,
                                             load_model_config, located)
+
     from supercav_cli.config.schema import Maneuver
 
     sweep_path = Path(sweep_path)
@@ -100,13 +101,8 @@ def check_sweep(sweep, sweep_path):
     cfg = load_model_config(files["config"])
     overrides = {k: (v, (located(sweep_path, "settings", k), f"settings.{k}"))
                  for k, v in sweep.settings.items()}
-    try:
-        mcfg, source = load_maneuver_config(files["maneuver"], overrides, family=sweep.family)
-    except ConfigError as exc:
-        if str(exc).startswith(f"{files['maneuver']}:") and "family:" in str(exc):
-            raise ConfigError(f"{located(sweep_path, 'maneuver')}: maneuver: {exc}") from None
-        raise
-    check_maneuver(mcfg, cfg, source)
+    mcfg, source = load_maneuver_config(files["maneuver"], overrides, family=sweep.family)
+    check_maneuver(mcfg, cfg, source, {tuple(k.split(".")): o for k, (_, o) in overrides.items()})
     field = FAMILY_FIELD[sweep.family] if sweep.parameter != "alpha" else "cost.rate_weight"
     section, key = field.split(".")
     base = mcfg.model_dump()

@@ -7,6 +7,7 @@ configs shipped with the package, so the defaults work from any directory.
 
 import difflib
 import math
+import os
 import re
 import typing
 from importlib import resources
@@ -40,6 +41,17 @@ DEFAULT_MODEL_CONFIG = "default.yaml"
 
 
 # ----------------------------------------------------------------------------- YAML reading
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads 1e-6 and 6.0e4 as numbers, as YAML 1.2 does (YAML 1.1, and
+    so PyYAML, wants a dot and a signed exponent: 1.0e-6, 6.0e+4, and reads the others as
+    strings, which the strict number fields would then refuse)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
+
 # key-path -> line maps of the files read so far (by path), so that checks made after
 # validation (maneuver builders, cross-file checks) can still name the line: see located()
 _LINES = {}
@@ -69,8 +81,8 @@ def read_yaml(path, included_by=None):
         raise ConfigError(f"{path}:{line}: not UTF-8 text: byte 0x{raw[exc.start]:02x} at "
                           f"offset {exc.start} (allowed: a UTF-8 YAML file)") from None
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        node = yaml.compose(text, Loader=_Loader)
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"{path}:{mark.line + 1}" if mark else f"{path}:1"
@@ -79,7 +91,8 @@ def read_yaml(path, included_by=None):
     if data is None and (node is None or isinstance(node, yaml.ScalarNode)):
         raise ConfigError(f"{path}:1: the file is empty (allowed: a mapping of keys to values)")
     if not isinstance(data, dict):
-        kind = {list: "a list"}.get(type(data), f"a {type(data).__name__} value")
+        kind = {list: "a list", str: "a string", bool: "a boolean", int: "a number",
+                float: "a number"}.get(type(data), f"a {type(data).__name__} value")
         raise ConfigError(f"{path}:{node.start_mark.line + 1}: (top level): expected a mapping "
                           f"of keys to values, got {kind}")
     lines = {}
@@ -111,11 +124,14 @@ def _record_lines(node, loc, lines, path):
             _record_lines(item, loc + (i,), lines, path)
 
 
-def located(source, *loc):
+def _located(source, *loc):
     """"FILE:LINE" of the key path ``loc`` in a file read before (for checks made after
     validation); the line of the nearest enclosing key that exists."""
     lines = _LINES.get(str(source))
     return f"{source}:{_line_of(lines, loc)}" if lines is not None else str(source)
+
+
+located = _located
 
 
 # ----------------------------------------------------------------------------- error messages
@@ -252,17 +268,17 @@ def validate(model, data, source, lines, prefix=(), overrides=None):
 # ----------------------------------------------------------------------------- includes
 def resolve_path(name, base_dir):
     """A referenced file: relative to the including file, else among the shipped configs."""
-    candidate = Path(base_dir) / name
+    candidate = Path(os.path.normpath(Path(base_dir) / name))
     if candidate.exists():
         return candidate
     shipped = package_config(name)
     return shipped if shipped.exists() else candidate
 
 
-def _include(value, key, source, lines, base_dir, loc=None):
+def _include(value, key, source, lines, base_dir, loc=None, prefix=()):
     """(path, data, lines) of a file named at ``loc`` (default (key,)) of ``source``."""
     loc = loc or (key,)
-    field = ".".join(str(p) for p in loc)
+    field = ".".join(str(p) for p in prefix + loc)
     if not value.strip():
         raise ConfigError(f"{source}:{_line_of(lines, loc)}: {field}: empty file name "
                           f"(allowed: a file name or a mapping)")
@@ -312,7 +328,7 @@ def load_model_config(path=None, speed=None, sigma=None):
     if isinstance(coeffs, dict) and isinstance(coeffs.get("table"), str):
         tloc = ("fins", "coefficients", "table")
         tpath, tdata, tlines = _include(coeffs["table"], "table", vsource, vlines,
-                                        Path(vsource).parent, loc=tloc)
+                                        Path(vsource).parent, loc=tloc, prefix=vprefix)
         table = validate(FinTable, tdata, tpath, tlines)
         vdata["fins"] = {**vdata["fins"], "coefficients": {**coeffs, "table": table.model_dump()}}
     elif isinstance(coeffs, dict) and not isinstance(coeffs.get("table"), (dict, type(None))):
@@ -385,7 +401,7 @@ def load_maneuver_config(path, overrides=None, family=None, model_config=None):
         named[tuple(keys)] = option
     mcfg = validate(Maneuver, data, path, lines, overrides=named)
     if model_config is not None:
-        check_maneuver(mcfg, model_config, path)
+        check_maneuver(mcfg, model_config, path, named)
     return mcfg, path
 
 
@@ -399,10 +415,18 @@ def _unknown(kind, name, known):
     return f"unknown {kind} '{name}' ({extra})"
 
 
-def check_maneuver(mcfg, cfg, source):
+def check_maneuver(mcfg, cfg, source, overrides=None):
     """The checks of a maneuver that need the vehicle: control, state and quantity names,
     held controls within their bounds, and the bounds that the start (the level trim at
-    trim.speed, heading 0, depth 0) certainly violates. Raises ConfigError naming the line."""
+    trim.speed, heading 0, depth 0) certainly violates. Raises ConfigError naming the line;
+    a field set by ``overrides`` ({key path: (location, label)}, as for load_maneuver_config)
+    is reported at that location."""
+
+    def located(source, *loc):
+        for key, option in (overrides or {}).items():
+            if isinstance(option, tuple) and loc[:len(key)] == key:
+                return option[0]
+        return _located(source, *loc)
     controls = cfg.control_names()
     lo, hi, _ = (dict(zip(controls, a)) for a in cfg.control_limits())
     for name, act in mcfg.actuators.items():
