@@ -150,8 +150,10 @@ def _solve_and_write(family, overrides, config, maneuver, speed, output, overwri
     from supercav_cli.io.hdf5 import check_writable
 
     check_writable(output, overwrite)
-    cfg, model = api.load_model(config, speed=speed)
+    # every input is validated (YAML only) before the vehicle's CasADi functions are built
+    cfg = api.load_model_config(config, speed=speed)
     mcfg, source = api.load_maneuver(family, maneuver, overrides, cfg)
+    model = api.VehicleModel(cfg)
     if thrust_fixed is not None:
         if not 0 < thrust_fixed <= 1:
             raise ConfigError(f"--thrust-fixed: must be a fraction in (0, 1] of the maximum "
