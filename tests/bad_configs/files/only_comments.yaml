@@ -1,0 +1,2 @@
+# expect: a file with only comments
+# nothing else

@@ -1,0 +1,3 @@
+# expect: a list instead of a mapping
+- vehicle: torpedo.yaml  # <-
+- environment: environment.yaml

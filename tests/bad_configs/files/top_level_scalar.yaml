@@ -1,0 +1,2 @@
+# expect: a plain string instead of a mapping
+just some text  # <-

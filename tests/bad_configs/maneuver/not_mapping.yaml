@@ -1,0 +1,2 @@
+# expect: a flow list instead of a mapping
+[family, dive]  # <-

@@ -1,0 +1,9 @@
+# expect: an empty chain
+family: dive
+description: corpus sweep
+parameter: depth
+settings:
+  grid.intervals: 4
+chains:
+  - [5.0, 10.0]
+  - []  # <-

@@ -1,0 +1,9 @@
+# expect: a negative depth
+family: dive
+description: corpus sweep
+parameter: depth
+settings:
+  grid.intervals: 4
+chains:
+  - [-5.0, 10.0]  # <-
+  - [20.0]

@@ -1,0 +1,9 @@
+# expect: a table without normal coefficients
+origin: corpus table (4 x 4, not physical)
+alpha_deg: [-10.0, -5.0, 5.0, 10.0]
+immersion: [0.0, 0.3, 0.7, 1.0]
+axial:
+  - [0.0, 0.003, 0.007, 0.01]
+  - [0.0, 0.003, 0.007, 0.01]
+  - [0.0, 0.003, 0.007, 0.01]
+  - [0.0, 0.003, 0.007, 0.01]
