@@ -84,8 +84,7 @@ def check_sweep(sweep, sweep_path):
     the maneuver file with the settings applied (errors reported at the setting's line), and
     every chain value as the family parameter (its allowed range)."""
     from supercav_cli.config.loader import (check_maneuver, load_maneuver_config,
-                                            load_model_config, located)
-
+                                            load_model_config, located, path_exists)
     from supercav_cli.config.schema import Maneuver
 
     sweep_path = Path(sweep_path)
@@ -93,9 +92,9 @@ def check_sweep(sweep, sweep_path):
     for key, default in (("config", "default.yaml"),
                          ("maneuver", f"maneuvers/{sweep.family}.yaml")):
         path = _resolve(getattr(sweep, key), sweep_path, default)
-        if not path.exists():
+        if not path_exists(path):
             raise ConfigError(f"{located(sweep_path, key)}: {key}: file "
-                              f"'{getattr(sweep, key)}' not found (allowed: a path relative to "
+                              f"{getattr(sweep, key)!r} not found (allowed: a path relative to "
                               f"the sweep file or a shipped config)")
         files[key] = path
     cfg = load_model_config(files["config"])

@@ -21,7 +21,12 @@ from supercav_cli.config.schema import (Environment, FieldError, FinTable, Model
 
 
 class ConfigError(Exception):
-    """Invalid input; the message is one line that names the file, field and what is allowed."""
+    """Invalid input; the message is one line that names the file, field and what is allowed.
+
+    Line breaks in the message (e.g. from a quoted key or value in the file) become spaces."""
+
+    def __init__(self, message):
+        super().__init__(" ".join(str(message).splitlines()))
 
 
 def package_config(name):
@@ -73,7 +78,13 @@ def read_yaml(path, included_by=None):
     except IsADirectoryError:
         raise ConfigError(f"{path}: is a folder (allowed: a YAML file)") from None
     except OSError as exc:
-        raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
+        where = included_by or str(path)
+        raise ConfigError(_one_line(f"{where}: cannot read {_short(str(path))} "
+                                    f"({exc.strerror or exc})")) from None
+    except ValueError as exc:  # e.g. a NUL byte in the name
+        where = included_by or str(path)
+        raise ConfigError(_one_line(f"{where}: invalid file name {_short(str(path))} ({exc})")) \
+            from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -219,8 +230,10 @@ def _describe(err, model, loc):
                        "list_type", "tuple_type", "model_type", "float_parsing", "int_parsing",
                        "int_from_float", "model_attributes_type"):
         kind = type(given).__name__
-        kind = {"dict": "a mapping", "list": "a list", "str": "a string", "NoneType": "nothing",
-                "bool": "a boolean", "float": "a number", "int": "an integer"}.get(kind, kind)
+        if given is None:
+            return f"{msg} (got nothing: an empty value or null)"
+        kind = {"dict": "a mapping", "list": "a list", "str": "a string", "bool": "a boolean",
+                "float": "a number", "int": "an integer"}.get(kind, kind)
         return f"{msg} (got {kind}{'' if isinstance(given, (dict, list)) else ' ' + _short(given)})"
     if err["type"] == "finite_number":
         return f"{msg} (got {_short(given)}; allowed: a finite number, not NaN or inf)"
@@ -269,10 +282,17 @@ def validate(model, data, source, lines, prefix=(), overrides=None):
 def resolve_path(name, base_dir):
     """A referenced file: relative to the including file, else among the shipped configs."""
     candidate = Path(os.path.normpath(Path(base_dir) / name))
-    if candidate.exists():
+    if path_exists(candidate):
         return candidate
     shipped = package_config(name)
-    return shipped if shipped.exists() else candidate
+    return shipped if path_exists(shipped) else candidate
+
+
+def path_exists(path):
+    try:
+        return path.exists()
+    except (OSError, ValueError):  # a name too long, with a NUL byte, ...: read_yaml says why
+        return False
 
 
 def _include(value, key, source, lines, base_dir, loc=None, prefix=()):

@@ -33,7 +33,8 @@ def _controls_for(model, mcfg, source):
                                                  model.control_rate))
     for name, act in mcfg.actuators.items():
         if name not in model.control_names:
-            raise ConfigError(f"{located(source, 'actuators', name)}: actuators.{name}: unknown control (known: "
+            raise ConfigError(f"{located(source, 'actuators', name)}: "
+                              f"actuators.{name}: unknown control (known: "
                               f"{', '.join(model.control_names)})")
         i = model.control_index(name)
         lo[i], hi[i], r = act.si()
@@ -60,7 +61,8 @@ def _constraints(model, mcfg, source):
     for section in out:
         for k, b in enumerate(getattr(mcfg, section)):
             if b.quantity not in known:
-                raise ConfigError(f"{located(source, section, k)}: {section}.{k}.quantity: unknown quantity "
+                raise ConfigError(f"{located(source, section, k)}: "
+                                  f"{section}.{k}.quantity: unknown quantity "
                                   f"'{b.quantity}' (known: {', '.join(known)})")
             fq = quantity_function(model, b.quantity)
             lo, hi = (np.array([v]) for v in b.si())
@@ -93,11 +95,13 @@ def base_problem(model, trim, mcfg, source):
     rate_weights = np.ones(model.n_controls)
     for name, value in mcfg.fixed_controls.items():
         if name not in model.control_names:
-            raise ConfigError(f"{located(source, 'fixed_controls', name)}: fixed_controls.{name}: unknown control (known: "
+            raise ConfigError(f"{located(source, 'fixed_controls', name)}: "
+                              f"fixed_controls.{name}: unknown control (known: "
                               f"{', '.join(model.control_names)})")
         i = model.control_index(name)
         if not lo[i] <= value <= hi[i]:
-            raise ConfigError(f"{located(source, 'fixed_controls', name)}: fixed_controls.{name}: {value:g} is outside the "
+            raise ConfigError(f"{located(source, 'fixed_controls', name)}: "
+                              f"fixed_controls.{name}: {value:g} is outside the "
                               f"bounds [{lo[i]:g}, {hi[i]:g}]")
         lo[i] = hi[i] = value
         rate[i] = np.inf  # a held control has no rate; nor does it enter the rate cost
@@ -106,18 +110,21 @@ def base_problem(model, trim, mcfg, source):
     state_lower, state_upper = np.full(ny, -np.inf), np.full(ny, np.inf)
     for name, (a, b) in mcfg.state_bounds.items():
         if name not in model.state_names:
-            raise ConfigError(f"{located(source, 'state_bounds', name)}: state_bounds.{name}: unknown state (known: "
+            raise ConfigError(f"{located(source, 'state_bounds', name)}: "
+                              f"state_bounds.{name}: unknown state (known: "
                               f"{', '.join(model.state_names)})")
         i = model.state_names.index(name)
         state_lower[i], state_upper[i] = a, b
     for i, name in enumerate(model.state_names):
         if not state_lower[i] <= trim.state[i] <= state_upper[i]:
-            raise ConfigError(f"{located(source, 'state_bounds', name)}: state_bounds.{name}: the initial trim value "
+            raise ConfigError(f"{located(source, 'state_bounds', name)}: "
+                              f"state_bounds.{name}: the initial trim value "
                               f"{trim.state[i]:g} lies outside [{state_lower[i]:g}, "
                               f"{state_upper[i]:g}]")
     for i, name in enumerate(model.control_names):
         if not lo[i] <= trim.controls[i] <= hi[i] and name not in mcfg.fixed_controls:
-            raise ConfigError(f"{located(source, 'actuators', name)}: actuators.{name}: the trim value "
+            raise ConfigError(f"{located(source, 'actuators', name)}: "
+                              f"actuators.{name}: the trim value "
                               f"{trim.controls[i]:g} lies outside [{lo[i]:g}, {hi[i]:g}]")
     cons = _constraints(model, mcfg, source)
     # the last interval returns to trim, except for held controls
@@ -155,7 +162,8 @@ def dive(model, trim, mcfg, source):
         held = dict(mcfg.fixed_controls)
         for name in mcfg.dive.lateral_controls:
             if name not in model.control_names:
-                raise ConfigError(f"{located(source, 'dive', 'lateral_controls')}: dive.lateral_controls: unknown control '{name}' "
+                raise ConfigError(f"{located(source, 'dive', 'lateral_controls')}: "
+                                  f"dive.lateral_controls: unknown control '{name}' "
                                   f"(known: {', '.join(model.control_names)})")
             held.setdefault(name, float(trim.controls[model.control_index(name)]))
         mcfg = mcfg.model_copy(update={"fixed_controls": held})
