@@ -299,12 +299,12 @@ def sweep(
     with handled_errors():
         import json
 
-        from supercav_cli.config.loader import package_config
+        from supercav_cli.config.loader import package_config, path_exists
         from supercav_cli.sweep import run_sweep
 
-        if not file.exists() and package_config(f"sweeps/{file.name}").exists():
+        if not path_exists(file) and path_exists(package_config(f"sweeps/{file.name}")):
             file = package_config(f"sweeps/{file.name}")
-        if not file.exists():
+        if not path_exists(file):
             from supercav_cli.config import ConfigError
 
             raise ConfigError(f"{file}: file not found")
