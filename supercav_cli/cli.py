@@ -150,8 +150,10 @@ def _solve_and_write(family, overrides, config, maneuver, speed, output, overwri
     from supercav_cli.io.hdf5 import check_writable
 
     check_writable(output, overwrite)
-    cfg, model = api.load_model(config, speed=speed)
-    mcfg, source = api.load_maneuver(family, maneuver, overrides)
+    # every input is validated (YAML only) before the vehicle's CasADi functions are built
+    cfg = api.load_model_config(config, speed=speed)
+    mcfg, source = api.load_maneuver(family, maneuver, overrides, cfg)
+    model = api.VehicleModel(cfg)
     if thrust_fixed is not None:
         if not 0 < thrust_fixed <= 1:
             raise ConfigError(f"--thrust-fixed: must be a fraction in (0, 1] of the maximum "
@@ -297,12 +299,12 @@ def sweep(
     with handled_errors():
         import json
 
-        from supercav_cli.config.loader import package_config
+        from supercav_cli.config.loader import package_config, path_exists
         from supercav_cli.sweep import run_sweep
 
-        if not file.exists() and package_config(f"sweeps/{file.name}").exists():
+        if not path_exists(file) and path_exists(package_config(f"sweeps/{file.name}")):
             file = package_config(f"sweeps/{file.name}")
-        if not file.exists():
+        if not path_exists(file):
             from supercav_cli.config import ConfigError
 
             raise ConfigError(f"{file}: file not found")
