@@ -38,5 +38,6 @@ dive:
 # Continuation (paper): the trim is the first guess, each solved dive seeds a deeper one.
 # A failed step is retried with half the step down to min_step.
 continuation: {first_step: 5.0, step: 10.0, min_step: 0.3}
-solver: {tol: 1.0e-8, max_iter: 1000, max_wall_time: 300.0, print_level: 0, mu_strategy: adaptive}
+solver: {tol: 1.0e-8, max_iter: 1000, max_wall_time: 300.0, print_level: 0, mu_strategy: adaptive,
+         mumps_pivtol: 1.0e-8}  # 1e-6 (IPOPT default): delayed pivots, 28 s instead of 0.8 s (measured)
 verification: {tol: 1.0e-9}

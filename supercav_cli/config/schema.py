@@ -270,6 +270,8 @@ class IpoptOptions(Strict):
     # adaptive: measured on the first dive step from the trim guess, 350 iterations instead
     # of 896 with IPOPT's default monotone strategy, same optimum
     mu_strategy: Literal["adaptive", "monotone"] = "adaptive"
+    # MUMPS pivot threshold; see solve/ipopt.py for the measurement behind the default
+    mumps_pivtol: Annotated[float, Field(gt=0, lt=1)] = 1e-8
 
 
 class Trim(Strict):

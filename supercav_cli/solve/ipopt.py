@@ -28,7 +28,7 @@ class NlpResult:
 
 
 def ipopt_options(tol=1e-8, max_iter=500, max_wall_time=300.0, print_level=0,
-                  mu_strategy="adaptive", extra=None):
+                  mu_strategy="adaptive", mumps_pivtol=1e-8, extra=None):
     opts = {
         "ipopt.mu_strategy": mu_strategy,
         # Fixed variables (initial state, held controls, frozen states) as tightly bounded
@@ -36,6 +36,10 @@ def ipopt_options(tol=1e-8, max_iter=500, max_wall_time=300.0, print_level=0,
         # measured on the planar dive, removal stalled IPOPT at 1000 iterations on the first
         # step while this converges (~400 iterations, then ~20 per continuation step).
         "ipopt.fixed_variable_treatment": "relax_bounds",
+        # MUMPS' threshold for numerical pivoting (IPOPT default 1e-6; IPOPT raises it itself
+        # when a factorization is inaccurate). Measured on the 40 -> 50 deg turn step: with
+        # 1e-6 delayed pivots made 60 iterations take 28 s, with 1e-8 they take 0.8 s.
+        "ipopt.mumps_pivtol": float(mumps_pivtol),
         "ipopt.tol": tol,
         "ipopt.max_iter": int(max_iter),
         "ipopt.max_wall_time": float(max_wall_time),
