@@ -1,7 +1,9 @@
 """The `supercav` command line: a thin Typer layer over supercav_cli.api.
 
 Exit codes: 0 success; 2 invalid input (config, options, files); 3 no solution (trim does
-not exist, solver did not converge); 4 output cannot be written; 130 interrupted.
+not exist, solver did not converge, NaN/Inf); 4 output cannot be written; 130 interrupted by
+SIGINT (Ctrl-C), 143 terminated by SIGTERM (128 + signal number). README: "Exit codes and
+error behaviour".
 """
 
 import shlex
@@ -15,7 +17,7 @@ import typer
 
 from supercav_cli import __version__
 
-EXIT_INPUT, EXIT_NO_SOLUTION, EXIT_OUTPUT, EXIT_INTERRUPTED = 2, 3, 4, 130
+EXIT_INPUT, EXIT_NO_SOLUTION, EXIT_OUTPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 2, 3, 4, 130, 143
 
 app = typer.Typer(add_completion=False, pretty_exceptions_enable=False,
                   help="Minimum-time maneuvers for supercavitating vehicles.")
@@ -30,6 +32,31 @@ def fail(message, code):
     raise typer.Exit(code)
 
 
+def interrupted_message(exc):
+    """The one line for an interrupted run: what was saved (sweeps) or that nothing was."""
+    from supercav_cli import interrupt
+
+    name = exc.name if isinstance(exc, interrupt.Interrupted) else "SIGINT"
+    detail = getattr(exc, "detail", None)
+    if detail:
+        return f"interrupted ({name}); {detail}"
+    written = interrupt.written()
+    if written:
+        return f"interrupted ({name}) after {', '.join(written)} was written"
+    return f"interrupted ({name}); no output was written"
+
+
+def exit_interrupted(exc):
+    from supercav_cli import interrupt
+
+    code = exc.exit_code if isinstance(exc, interrupt.Interrupted) else EXIT_INTERRUPTED
+    try:
+        typer.echo(f"supercav: error: {interrupted_message(exc)}", err=True)
+    except BaseException:  # a closed stderr or a second signal: still exit with the code
+        pass
+    raise SystemExit(code)
+
+
 @contextmanager
 def handled_errors():
     """Map the library's exceptions to one-line messages and exit codes (no tracebacks)."""
@@ -37,6 +64,7 @@ def handled_errors():
     from supercav_cli.io.hdf5 import OutputError
     from supercav_cli.api import ManeuverNotConverged
     from supercav_cli.problem.trim import TrimNotFound
+    from supercav_cli import interrupt
 
     try:
         yield
@@ -48,8 +76,13 @@ def handled_errors():
         fail(str(exc), EXIT_NO_SOLUTION)
     except OutputError as exc:
         fail(str(exc), EXIT_OUTPUT)
-    except KeyboardInterrupt:
-        fail("interrupted; no output was written", EXIT_INTERRUPTED)
+    except (interrupt.Interrupted, KeyboardInterrupt) as exc:
+        exit_interrupted(exc)
+    except Exception:
+        if interrupt.pending() is None:
+            raise
+        # a signal that a library (CasADi, HDF5) turned into its own error
+        exit_interrupted(interrupt.Interrupted(interrupt.pending()))
 
 
 def version_callback(value: bool):
@@ -150,6 +183,7 @@ def _solve_and_write(family, overrides, config, maneuver, speed, output, overwri
     from supercav_cli.io.hdf5 import check_writable
 
     check_writable(output, overwrite)
+    check_not_converged_writable(output, overwrite)
     cfg, model = api.load_model(config, speed=speed)
     mcfg, source = api.load_maneuver(family, maneuver, overrides)
     if thrust_fixed is not None:
@@ -168,16 +202,49 @@ def _solve_and_write(family, overrides, config, maneuver, speed, output, overwri
     try:
         run = api.run_maneuver(cfg, model, mcfg, source, _progress(quiet, unit, name))
     except api.ManeuverNotConverged as exc:
-        bad = api.not_converged_path(output)
-        api.write_maneuver(bad, cfg, model, exc.run, command_line(), overwrite=True)
-        typer.echo(f"supercav: error: {exc}; best iterate written to {bad} (flagged "
-                   f"converged = false)", err=True)
-        raise typer.Exit(EXIT_NO_SOLUTION)
+        report_not_converged(exc, output, cfg, model, overwrite, json_out)
     summary = api.write_maneuver(output, cfg, model, run, command_line(), overwrite)
     if json_out:
         typer.echo(json.dumps(summary, indent=2))
     elif not quiet:
         _print_summary(summary, output)
+
+
+def check_not_converged_writable(output, overwrite):
+    """A failed run writes its best iterate to <name>.not-converged.h5: refuse at once, before
+    solving, if that file exists and --overwrite was not given (the converged <name>.h5 is
+    never touched by a failed run)."""
+    from supercav_cli import api
+    from supercav_cli.io.hdf5 import OutputError, check_writable
+
+    bad = api.not_converged_path(output)
+    try:
+        check_writable(bad, overwrite)
+    except OutputError:
+        raise OutputError(f"{bad}: file exists (the best iterate of an earlier failed run), "
+                          f"and a failed run would replace it; pass --overwrite or remove it") \
+            from None
+
+
+def report_not_converged(exc, output, cfg, model, overwrite, json_out):
+    """Write the best iterate flagged converged = false next to ``output``; one message line
+    with the top three diagnostics; exit 3."""
+    import json
+
+    from supercav_cli import api
+
+    bad = api.not_converged_path(output)
+    summary = api.write_maneuver(bad, cfg, model, exc.run, command_line(), overwrite)
+    lines = list(getattr(exc, "diagnostics", []) or [])[:3]
+    why = f" ({'; '.join(lines)})" if lines else ""
+    if json_out:
+        summary["diagnostics"] = lines
+        summary["error"] = str(exc)
+        summary["output"] = str(bad)
+        typer.echo(json.dumps(summary, indent=2))
+    typer.echo(f"supercav: error: {exc}{why}; best iterate written to {bad} (flagged "
+               f"converged = false)", err=True)
+    raise typer.Exit(EXIT_NO_SOLUTION)
 
 
 AlphaOpt = typer.Option(None, help="Weight of the control-rate term (maneuver: "
@@ -355,4 +422,11 @@ def verify(
 
 
 def main():
-    app()
+    """Console entry: SIGINT/SIGTERM end the run with a one-line message and 128 + signal."""
+    from supercav_cli import interrupt
+
+    interrupt.install()
+    try:
+        app()
+    except (interrupt.Interrupted, KeyboardInterrupt) as exc:  # outside a command's body
+        exit_interrupted(exc)

@@ -19,7 +19,7 @@ import h5py
 import numpy as np
 from pydantic import Field, model_validator
 
-from supercav_cli import __version__
+from supercav_cli import __version__, interrupt
 from supercav_cli.config.loader import ConfigError, read_yaml, resolve_path, validate
 from supercav_cli.config.schema import Strict
 from supercav_cli.io import hdf5
@@ -162,11 +162,12 @@ def read_cases(output):
         raise ConfigError(f"{output}: exists but is not a readable HDF5 file") from None
 
 
-def merge(output, sweep, sweep_path, parts_dir, command_line):
-    """Rewrite the output (atomically) with every case stored so far plus the new parts."""
+def merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=False):
+    """Rewrite the output (atomically) with every case stored so far plus the new parts
+    (``ignore_old``: only the parts, the old output is replaced)."""
     output = Path(output)
     parts = {p.stem: p for p in Path(parts_dir).glob("case_*.h5")}
-    old = output if output.exists() else None
+    old = output if output.exists() and not ignore_old else None
     rows = {}
     with hdf5.atomic_h5(output, overwrite=True) as h5:
         h5.attrs["supercav_version"] = __version__
@@ -213,6 +214,58 @@ def merge(output, sweep, sweep_path, parts_dir, command_line):
     return {n: rows[n] for n in names}
 
 
+def _run_pool(workers, tasks):
+    """Chains on local spawned processes. On any exception (Ctrl-C, SIGTERM, a failing chain)
+    the workers are terminated at once instead of being waited for; they also die with this
+    process if it is killed (interrupt.worker_init)."""
+    import multiprocessing
+    import os
+
+    ctx = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                               initializer=interrupt.worker_init, initargs=(os.getpid(),))
+    try:
+        futures = [pool.submit(run_chain, *task) for task in tasks]
+        for future in futures:
+            future.result()
+    except BaseException:
+        with interrupt.deferred():
+            _terminate_pool(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _terminate_pool(pool):
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in procs:
+        proc.join(5.0)
+        if proc.is_alive():
+            proc.kill()
+            proc.join(5.0)
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _saved_after_interrupt(collect, output, sweep):
+    """Merge what the chains finished before the interrupt; describe it in one line."""
+    try:
+        with interrupt.deferred():
+            rows = collect()
+    except BaseException:  # a second signal, or the merge failed: report what is on disk
+        try:
+            rows = read_cases(output)
+        except Exception:
+            rows = {}
+    total = len(sweep.cases())
+    if not rows:
+        return f"none of the {total} cases was finished, so {output} holds no new case"
+    names = ", ".join(sorted(rows))
+    return (f"{len(rows)} of {total} cases are saved in {output} ({names}); run the same "
+            f"command with --resume to continue")
+
+
 def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overwrite=False,
               command_line="", on_case=None):
     """Run (or complete) a sweep; returns {case: summary row} of the whole output."""
@@ -221,8 +274,9 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
     if output.exists() and not (resume or overwrite):
         raise hdf5.OutputError(f"{output}: file exists; pass --resume to complete it or "
                                f"--overwrite to start again")
-    if output.exists() and overwrite and not resume:
-        output.unlink()
+    # --overwrite: the old file stays in place until the first new case replaces it, so an
+    # interrupted or failing restart does not destroy it for nothing
+    fresh = {"pending": bool(overwrite and not resume and output.exists())}
     parts_dir = output.with_name(output.name + ".parts")
     parts_dir.mkdir(parents=True, exist_ok=True)
     done = {n for n, r in read_cases(output).items() if r["converged"]} if resume else set()
@@ -235,7 +289,13 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
     seen = set()
 
     def collect():
-        rows = merge(output, sweep, sweep_path, parts_dir, command_line)
+        if fresh["pending"]:
+            if not any(parts_dir.glob("case_*.h5")):
+                return {}
+            rows = merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=True)
+            fresh["pending"] = False
+        else:
+            rows = merge(output, sweep, sweep_path, parts_dir, command_line)
         for name, row in rows.items():
             if name not in seen:
                 seen.add(name)
@@ -267,16 +327,15 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
             with Client(scheduler) as client:
                 futures = [client.submit(run_chain, str(sweep_path), i, str(parts_dir),
                                          pure=False) for i in pending]
-                for future in as_completed(futures):
-                    future.result()
+                try:
+                    for future in as_completed(futures):
+                        future.result()
+                except BaseException:  # interrupted: do not leave the chains running
+                    with interrupt.deferred():
+                        client.cancel(futures)
+                    raise
         elif workers > 1 and len(pending) > 1:
-            import multiprocessing
-
-            ctx = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-                for future in [pool.submit(run_chain, str(sweep_path), i, str(parts_dir))
-                               for i in pending]:
-                    future.result()
+            _run_pool(workers, [(str(sweep_path), i, str(parts_dir)) for i in pending])
         else:
             def merge_now(_name):
                 with lock:
@@ -284,6 +343,11 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
 
             for i in pending:
                 run_chain(str(sweep_path), i, str(parts_dir), on_written=merge_now)
+    except interrupt.Interrupted as exc:
+        stop.set()
+        watcher.join()
+        exc.detail = _saved_after_interrupt(collect, output, sweep)
+        raise
     finally:
         stop.set()
         watcher.join()

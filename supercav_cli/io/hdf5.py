@@ -6,7 +6,6 @@ never replaced unless the caller asks for it.
 """
 
 import os
-import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -35,40 +34,131 @@ def check_writable(path, overwrite):
         raise OutputError(f"{path}: is a folder, expected a file name")
 
 
+_LIBC = None
+
+
+def _linkat(fd, target):
+    """Give the anonymous (O_TMPFILE) file open as ``fd`` the name ``target``; fails with
+    FileExistsError if ``target`` exists. os.link cannot: it does not follow /proc links."""
+    import ctypes
+
+    global _LIBC
+    if _LIBC is None:
+        _LIBC = ctypes.CDLL(None, use_errno=True)
+    at_fdcwd, at_symlink_follow = -100, 0x400
+    if _LIBC.linkat(at_fdcwd, f"/proc/self/fd/{fd}".encode(), at_fdcwd,
+                    os.fsencode(target), at_symlink_follow) != 0:
+        err = ctypes.get_errno()
+        raise OSError(err, os.strerror(err), str(target))
+
+
+def _temp_name(path):
+    return path.parent / f".{path.name}.{os.getpid()}.{os.urandom(4).hex()}.tmp"
+
+
+def remove_stale_temps(folder):
+    """Remove temp files of writers that no longer run (named ``.NAME.PID.HEX.tmp``); only a
+    SIGKILL during the fallback (named) write can leave one."""
+    for tmp in Path(folder).glob(".*.tmp"):
+        parts = tmp.name.rsplit(".", 3)
+        if len(parts) != 4 or not parts[1].isdigit() or len(parts[2]) != 8:
+            continue
+        try:
+            os.kill(int(parts[1]), 0)
+        except ProcessLookupError:
+            tmp.unlink(missing_ok=True)
+        except OSError:
+            pass
+
+
 @contextmanager
 def atomic_h5(path, overwrite=False):
     """Open a temporary HDF5 file; on success move it to ``path`` (refusing to replace an
-    existing file unless ``overwrite``); on any failure remove it."""
+    existing file unless ``overwrite``); on any failure, including Ctrl-C and SIGTERM, remove it.
+
+    On Linux the temporary file is anonymous (O_TMPFILE): it has no name until it is complete,
+    so not even a SIGKILL can leave it behind. It is then linked into place (``overwrite``
+    False: atomically refused if ``path`` exists) or linked under a unique temporary name and
+    renamed over ``path`` (``overwrite``: two concurrent writers leave one complete file).
+    Elsewhere a named temporary file ``.NAME.PID.HEX.tmp`` next to ``path`` is used.
+    Signals are held back while the file is written (see supercav_cli.interrupt); one that
+    arrives before the file is in place discards it."""
+    from supercav_cli import interrupt
+
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     except OSError as exc:
         raise OutputError(f"{path}: cannot write ({exc.strerror})") from None
-    os.close(fd)
+    remove_stale_temps(path.parent)
+    fobj, tmp = None, None
     try:
-        with h5py.File(tmp, "w") as h5:
-            yield h5
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
-        if overwrite:
-            os.replace(tmp, path)
-        else:
-            try:
-                os.link(tmp, path)  # atomic and fails if path exists: no race between runs
-            except FileExistsError:
-                raise OutputError(f"{path}: file exists; pass --overwrite to replace it") from None
-            except OSError:  # no hard links on this file system: check, then rename
-                if path.exists():
-                    raise OutputError(f"{path}: file exists; pass --overwrite to replace "
-                                      f"it") from None
-                os.replace(tmp, path)
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-    except BaseException:
-        if os.path.exists(tmp):
+        fobj = os.fdopen(os.open(path.parent, os.O_TMPFILE | os.O_RDWR, 0o666), "w+b")
+    except (AttributeError, OSError):  # no O_TMPFILE here, or not on this file system
+        tmp = _temp_name(path)
+        try:
+            os.close(os.open(tmp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+        except OSError as exc:
+            raise OutputError(f"{path}: cannot write ({exc.strerror})") from None
+    published = False
+    signals = interrupt.count()
+    try:
+        with interrupt.deferred():
+            with h5py.File(fobj if fobj is not None else tmp, "w") as h5:
+                yield h5
+            if interrupt.count() > signals and interrupt.is_main_thread():
+                raise interrupt.Interrupted(interrupt.pending())  # discard: not published
+            if fobj is not None:
+                fobj.flush()
+                os.fsync(fobj.fileno())
+                _publish_anonymous(fobj.fileno(), path, overwrite)
+            else:
+                with open(tmp, "rb") as fh:
+                    os.fsync(fh.fileno())
+                _publish_named(tmp, path, overwrite)
+            published = True
+            interrupt.note_written(path)
+    finally:
+        if fobj is not None:
+            fobj.close()
+        if tmp is not None and not published and os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def _refused(path):
+    return OutputError(f"{path}: file exists; pass --overwrite to replace it")
+
+
+def _publish_anonymous(fd, path, overwrite):
+    if not overwrite:
+        try:
+            _linkat(fd, path)  # atomic and fails if path exists: no race between runs
+        except FileExistsError:
+            raise _refused(path) from None
+        return
+    tmp = _temp_name(path)
+    _linkat(fd, tmp)
+    try:
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
         raise
+
+
+def _publish_named(tmp, path, overwrite):
+    if overwrite:
+        os.replace(tmp, path)
+        return
+    try:
+        os.link(tmp, path)  # atomic and fails if path exists: no race between runs
+    except FileExistsError:
+        raise _refused(path) from None
+    except OSError:  # no hard links on this file system: check, then rename
+        if path.exists():
+            raise _refused(path) from None
+        os.replace(tmp, path)
+    if os.path.exists(tmp):
+        os.unlink(tmp)
 
 
 def _dataset(group, name, data, units):

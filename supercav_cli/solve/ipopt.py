@@ -10,6 +10,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from supercav_cli import interrupt
+
 SUCCESS_STATUSES = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
 
 
@@ -43,6 +45,9 @@ def ipopt_options(tol=1e-8, max_iter=500, max_wall_time=300.0, print_level=0,
         "ipopt.sb": "yes",
         "print_time": False,
         "error_on_fail": False,
+        # NaN/Inf in an evaluation: no CasADi warning per evaluation on stderr; the failure is
+        # reported once, located, by supercav_cli/solve/diagnostics.py
+        "show_eval_warnings": False,
     }
     opts.update(extra or {})
     return opts
@@ -62,8 +67,10 @@ class NlpSolver:
         if lam_x0 is not None:
             args["lam_x0"], args["lam_g0"] = lam_x0, lam_g0
         start = time.perf_counter()
-        sol = self.solver(**args)
+        with interrupt.quiet_casadi():
+            sol = self.solver(**args)
         wall = time.perf_counter() - start
+        interrupt.check()  # CasADi turns a signal inside IPOPT into a failed solve
         stats = self.solver.stats()
         status = stats.get("return_status", "unknown")
         timings = {k: v for k, v in stats.items() if k.startswith("t_wall_")}

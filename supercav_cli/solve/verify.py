@@ -7,6 +7,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from supercav_cli import interrupt
+
 
 @dataclass
 class Verification:
@@ -37,9 +39,18 @@ class Simulator:
 
     def run(self, y0, controls, steps):
         out = [np.asarray(y0, float)]
+        ny = len(out[0])
         for u, h in zip(controls, steps):
-            res = self.integrator(x0=out[-1], p=np.concatenate([u, [h]]))
-            out.append(np.array(res["xf"].full()).ravel())
+            if not np.all(np.isfinite(out[-1])):
+                out.append(np.full(ny, np.nan))  # NaN/Inf reached: report it, do not integrate
+                continue
+            try:
+                res = self.integrator(x0=out[-1], p=np.concatenate([u, [h]]))
+                out.append(np.array(res["xf"].full()).ravel())
+            except RuntimeError:  # CVODES failed (e.g. a non-finite derivative): NaN from here
+                interrupt.check()
+                out.append(np.full(ny, np.nan))
+            interrupt.check()  # CasADi turns a signal inside CVODES into an error
         return np.array(out)
 
 
