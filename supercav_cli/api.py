@@ -104,7 +104,38 @@ class ManeuverRun:
 
     @property
     def converged(self):
-        return self.solution.success and abs(self.reached - self.target) < 1e-9
+        return (self.solution.success and abs(self.reached - self.target) < 1e-9
+                and self.finite)
+
+    @property
+    def finite(self):
+        """No NaN/Inf in the solution or its re-simulation."""
+        sol = self.solution
+        return bool(np.isfinite(sol.t_final) and np.all(np.isfinite(sol.states))
+                    and np.all(np.isfinite(sol.controls))
+                    and np.all(np.isfinite(self.verification.states)))
+
+
+def diagnose_run(solver, sol, verification, mcfg):
+    """Plain-language reasons why ``sol`` (the last step of a continuation) failed, most severe
+    first (supercav_cli/solve/diagnostics.py). Never raises: a diagnostic must not hide the
+    failure it describes."""
+    from supercav_cli.solve import diagnostics
+
+    nc = mcfg.no_contact
+    labels = {"no_contact": ("no-contact clearance", "m") if nc.kind == "clearance"
+              else ("no-contact angle alpha_p", "rad"),
+              "intercept": ("intercept (squared miss distance / target radius^2)", "")}
+    try:
+        problem = solver.problem
+        return diagnostics.diagnose(problem, sol.nlp.x, sol.nlp.g, problem.bounds(),
+                                    p=problem.ocp.parameters, status=sol.status,
+                                    resimulated=verification.states, labels=labels)
+    except Exception as exc:  # pragma: no cover - reported instead of a traceback
+        from supercav_cli import interrupt
+
+        interrupt.check()
+        return [f"(diagnostics failed: {type(exc).__name__}: {exc})"]
 
 
 def grid_nodes(grid):
@@ -183,6 +214,7 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
                           sol, stages, check, tr, mcfg,
                           time.perf_counter() - (start if not runs else t0), build_time)
         if not run.converged:
+            run.extra["diagnostics"] = diagnose_run(solver, sol, check, mcfg)
             exc = ManeuverNotConverged(
                 f"{mcfg.family} to {man.parameter_name} {target:g} {man.parameter_unit} not "
                 f"found: the last step ({stages[-1].value:g} {man.parameter_unit}) ended with "
@@ -190,6 +222,7 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
                 f"{sol.max_violation:.3g} in '{sol.worst_group}'; continuation reached "
                 f"{reached:g} {man.parameter_unit}", run)
             exc.runs = runs
+            exc.diagnostics = run.extra["diagnostics"]
             raise exc
         runs.append(run)
         if on_run:
@@ -277,6 +310,8 @@ def write_maneuver_group(h5, model, run, der):
                          "cost_rate_integral": sol.cost_rates,
                          "transcription": run.maneuver_config.transcription,
                          "intervals": len(sol.controls)})
+    if run.extra.get("diagnostics"):
+        g.attrs["diagnostics"] = "\n".join(run.extra["diagnostics"])
     stages = np.array([(s.value, s.success, s.iterations, s.wall_time, s.t_final)
                        for s in run.stages], float)
     ds = g.create_dataset("continuation", data=stages)
