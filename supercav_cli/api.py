@@ -62,11 +62,11 @@ def trim_summary(model, result):
     return rows
 
 
-def write_trim(path, cfg, model, result, command_line, overwrite=False):
+def write_trim(path, cfg, model, result, command_line, overwrite=False, extra=None):
     der = trajectory_outputs(model, result.state[None, :], result.controls[None, :])
     with hdf5.atomic_h5(path, overwrite) as h5:
         hdf5.write_root_attrs(h5, "trim", command_line, dump_config(cfg), result.status,
-                              result.success)
+                              result.success, extra)
         hdf5.write_trajectory(h5, model, np.zeros(1), result.state[None, :],
                               result.controls[None, :], der)
         g = h5.create_group("solver")
@@ -323,11 +323,12 @@ def write_maneuver_group(h5, model, run, der):
     hdf5.write_trajectory_states(g, model, run.verification.states)
 
 
-def write_maneuver(path, cfg, model, run, command_line, overwrite=False):
+def write_maneuver(path, cfg, model, run, command_line, overwrite=False, extra=None):
     summary, der = maneuver_summary(model, run)
     with hdf5.atomic_h5(path, overwrite) as h5:
         hdf5.write_root_attrs(h5, run.family, command_line, dump_config(cfg),
-                              run.solution.status, run.converged, maneuver_attrs(run))
+                              run.solution.status, run.converged,
+                              {**maneuver_attrs(run), **(extra or {})})
         write_maneuver_group(h5, model, run, der)
     return summary
 
@@ -335,6 +336,51 @@ def write_maneuver(path, cfg, model, run, command_line, overwrite=False):
 def not_converged_path(path):
     path = Path(path)
     return path.with_name(path.stem + ".not-converged" + path.suffix)
+
+
+@dataclass
+class StoredRun:
+    """What a result file needs to be computed again: its kind and resolved configs."""
+
+    path: Path
+    kind: str
+    cfg: object
+    maneuver_config: object  # None for a trim
+    command_line: str
+    version: str
+
+
+def load_stored_run(path):
+    """The stored, fully resolved configs of a trim or maneuver file (not the paths named in
+    its command line, which may have moved). ConfigError for anything else."""
+    import h5py
+
+    from supercav_cli.config.loader import (ConfigError, maneuver_config_from_yaml,
+                                            model_config_from_yaml)
+
+    path = Path(path)
+    try:
+        h5 = h5py.File(path, "r")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: file not found") from None
+    except OSError:
+        raise ConfigError(f"{path}: not a readable HDF5 file") from None
+    with h5:
+        attrs = dict(h5.attrs)
+    kind = str(attrs.get("kind", ""))
+    if "config" not in attrs or kind not in ("trim", "dive", "turn", "track", "sweep"):
+        raise ConfigError(f"{path}: not a supercav result file (no kind or config)")
+    if kind == "sweep":
+        raise ConfigError(f"{path}: a sweep file; run its sweep again with `supercav sweep` "
+                          f"(the sweep file's text is stored in its 'sweep' attribute)")
+    cfg = model_config_from_yaml(attrs["config"], f"{path}[config]")
+    mcfg = None
+    if kind != "trim":
+        if "maneuver_config" not in attrs:
+            raise ConfigError(f"{path}: a {kind} file without a stored maneuver_config")
+        mcfg = maneuver_config_from_yaml(attrs["maneuver_config"], f"{path}[maneuver_config]")
+    return StoredRun(path, kind, cfg, mcfg, str(attrs.get("command_line", "")),
+                     str(attrs.get("supercav_version", "")))
 
 
 def verify_file(path, tol=1e-9):

@@ -401,6 +401,60 @@ def sweep(
 
 
 @app.command()
+def rerun(
+    file: Path = typer.Argument(..., help="A trim or maneuver HDF5 file written by supercav."),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", help="HDF5 file. Default: "
+                                          "<name>.rerun.h5 next to FILE."),
+    overwrite: bool = OverwriteOpt,
+    quiet: bool = QuietOpt,
+    json_out: bool = JsonOpt,
+):
+    """Compute a stored result again from the resolved configs stored in it."""
+    with handled_errors():
+        import json
+
+        from supercav_cli import api
+        from supercav_cli.io.hdf5 import check_writable
+        from supercav_cli.model.vehicle import VehicleModel
+
+        out = output or file.with_name(file.stem + ".rerun" + file.suffix)
+        stored = api.load_stored_run(file)
+        check_writable(out, overwrite)
+        extra = {"rerun_of": str(file), "rerun_of_command_line": stored.command_line,
+                 "rerun_of_version": stored.version}
+        cfg = stored.cfg
+        model = VehicleModel(cfg)
+        if stored.kind == "trim":
+            result = api.trim(cfg, model)
+            api.write_trim(out, cfg, model, result, command_line(), overwrite, extra)
+            if json_out:
+                typer.echo(json.dumps({"kind": "trim", "output": str(out),
+                                       "status": result.status}, indent=2))
+            elif not quiet:
+                typer.echo(f"trim at {result.speed:g} m/s: {result.status}; wrote {out}")
+            return
+        check_not_converged_writable(out, overwrite)
+        mcfg = stored.maneuver_config
+        if not quiet:
+            typer.echo(f"rerun of {file}: {stored.kind}, {mcfg.grid.intervals} intervals",
+                       err=True)
+        try:
+            run = api.run_maneuver(cfg, model, mcfg, f"{file}[maneuver_config]",
+                                   _progress(quiet, run_unit(stored.kind), stored.kind))
+        except api.ManeuverNotConverged as exc:
+            report_not_converged(exc, out, cfg, model, overwrite, json_out)
+        summary = api.write_maneuver(out, cfg, model, run, command_line(), overwrite, extra)
+        if json_out:
+            typer.echo(json.dumps(summary, indent=2))
+        elif not quiet:
+            _print_summary(summary, out)
+
+
+def run_unit(family):
+    return {"dive": "m", "turn": "deg", "track": "deg"}.get(family, "")
+
+
+@app.command()
 def verify(
     file: Path = typer.Argument(..., help="A maneuver HDF5 file written by supercav."),
     tol: float = typer.Option(1e-9, help="Integrator tolerance (relative and absolute)."),

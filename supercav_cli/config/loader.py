@@ -261,3 +261,20 @@ def model_config_from_yaml(text, source):
     except yaml.YAMLError:
         raise ConfigError(f"{source}: stored config is not valid YAML") from None
     return validate(ModelConfig, data, source, {})
+
+
+def maneuver_config_from_yaml(text, source):
+    """A maneuver config from YAML text (e.g. the resolved ``maneuver_config`` stored in a
+    result file), validated like a maneuver file; ``source`` names it in error messages."""
+    from supercav_cli.config.schema import Maneuver
+
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError:
+        raise ConfigError(f"{source}: stored maneuver config is not valid YAML") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}:1: expected a mapping of keys to values at the top level")
+    lines = {}
+    _record_lines(node, (), lines)
+    return validate(Maneuver, data, source, lines)
