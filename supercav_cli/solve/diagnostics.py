@@ -226,9 +226,14 @@ def _variable_bounds(ctx, lbx, ubx):
     elif k < 1 + (lay.n + 1) * lay.ny:
         i, node = (k - 1) % lay.ny, (k - 1) // lay.ny
         val = viol[k] * ctx.ocp.state_scale[i]
-        out.append(((3, float(viol[k])), f"state {ctx.state_names[i]} outside its bounds by "
-                                    f"{fmt(val, ctx.state_units[i])} at "
-                                    f"{fmt_time(ctx.node_times[node])}"))
+        name = "depth" if ctx.state_names[i] == "z" else ctx.state_names[i]
+        if node in (0, lay.n):
+            text = (f"{'initial' if node == 0 else 'terminal'} {name} off by "
+                    f"{fmt(val, ctx.state_units[i])}")
+        else:
+            text = (f"state {ctx.state_names[i]} outside its bounds by "
+                    f"{fmt(val, ctx.state_units[i])} at {fmt_time(ctx.node_times[node])}")
+        out.append(((3, float(viol[k])), text))
     else:
         r = k - 1 - (lay.n + 1) * lay.ny
         i, j = r % lay.nu, r // lay.nu

@@ -1,0 +1,212 @@
+"""Robustness (issue 7): failure diagnostics in plain words, NaN/Inf located, failed runs never
+touch a good file, every output obeys --overwrite, rerun from the stored configs.
+
+Deliberately failing problems: a 3-iteration IPOPT budget (maneuver file `solver.max_iter`), a
+50 m dive in at most 0.3 s, and dynamics that give NaN below 2 m (monkeypatched: the kind of
+failure a model extension with a square root of a negative number produces).
+"""
+
+import hashlib
+import json
+import subprocess
+import sys
+
+import casadi as ca
+import h5py
+import numpy as np
+import pytest
+import yaml
+
+from supercav_cli import api
+from supercav_cli.config.loader import package_config
+from supercav_cli.solve import diagnostics
+
+
+def run_cli(args, cwd):
+    return subprocess.run([sys.executable, "-m", "supercav_cli", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=300)
+
+
+def digest(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def maneuver_file(tmp_path, name, **changes):
+    data = yaml.safe_load(package_config("maneuvers/dive.yaml").read_text())
+    for dotted, value in changes.items():
+        node = data
+        keys = dotted.split(".")
+        for k in keys[:-1]:
+            node = node[k]
+        node[keys[-1]] = value
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def one_error_line(stderr):
+    lines = [line for line in stderr.strip().splitlines() if line.startswith("supercav:")]
+    assert len(lines) == 1 and "Traceback" not in stderr, stderr
+    return lines[0]
+
+
+@pytest.fixture(scope="module")
+def setup():
+    cfg, model = api.load_model()
+    return cfg, model, api.trim(cfg, model)
+
+
+def failed(setup, model=None, **over):
+    cfg, base_model, tr = setup
+    mcfg, src = api.load_maneuver("dive", None, {k: (v, k) for k, v in over.items()})
+    with pytest.raises(api.ManeuverNotConverged) as info:
+        api.run_maneuver(cfg, model or base_model, mcfg, src, trim_result=tr)
+    return info.value
+
+
+# ----------------------------------------------------------------------------- diagnostics
+def test_max_iter_cli_reports_violations_and_keeps_good_file(tmp_path):
+    good = run_cli(["dive", "--depth", 3, "--nodes", 20, "-o", "d.h5", "-q"], tmp_path)
+    assert good.returncode == 0, good.stderr
+    before = digest(tmp_path / "d.h5")
+    bad = maneuver_file(tmp_path, "m3.yaml", **{"solver.max_iter": 3})
+    args = ["dive", "--depth", 3, "--nodes", 20, "-m", bad, "--json"]
+    res = run_cli(args + ["-o", "d.h5", "--overwrite"], tmp_path)
+    assert res.returncode == 3
+    line = one_error_line(res.stderr)
+    assert "Maximum_Iterations_Exceeded" in line and "dynamics defect" in line
+    assert "d.not-converged.h5" in line
+    report = json.loads(res.stdout)
+    assert not report["converged"] and 1 <= len(report["diagnostics"]) <= 3
+    assert report["diagnostics"][0].startswith("dynamics defect")
+    assert digest(tmp_path / "d.h5") == before  # the good file is untouched
+    with h5py.File(tmp_path / "d.not-converged.h5") as h5:
+        assert not h5.attrs["converged"]
+        stored = h5["solver"].attrs["diagnostics"].splitlines()
+        assert stored[:len(report["diagnostics"])] == report["diagnostics"]
+    # without --overwrite a failure must not replace an earlier .not-converged.h5 file:
+    # refused at once (exit 4, one line), nothing changed
+    res = run_cli(args + ["-o", "e.h5"], tmp_path)
+    assert res.returncode == 3 and (tmp_path / "e.not-converged.h5").exists()
+    first = digest(tmp_path / "e.not-converged.h5")
+    again = run_cli(args + ["-o", "e.h5"], tmp_path)
+    assert again.returncode == 4
+    assert "e.not-converged.h5" in one_error_line(again.stderr)
+    assert digest(tmp_path / "e.not-converged.h5") == first
+    assert not (tmp_path / "e.h5").exists()
+    assert digest(tmp_path / "d.h5") == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "d.h5", "d.not-converged.h5", "e.not-converged.h5", "m3.yaml"]
+
+
+def test_unreachable_dive_names_the_final_time_bound(setup):
+    exc = failed(setup, **{"grid.intervals": 20, "dive.depth": 50.0, "final_time.max": 0.3,
+                           "solver.max_iter": 150, "continuation.min_step": 5.0})
+    lines = exc.diagnostics
+    assert any(line.startswith("final time at its upper bound 0.3 s") for line in lines[:3]), \
+        lines
+    assert any("dynamics defect" in line for line in lines)
+    assert any("terminal depth is off by" in line for line in lines), lines
+    assert exc.run.extra["diagnostics"] == lines
+
+
+def test_nan_in_dynamics_is_located(setup):
+    cfg, model, tr = setup
+
+    class Broken:  # the real model, with w' = NaN once the vehicle is below 2 m
+        def __getattr__(self, name):
+            return getattr(model, name)
+
+    y, u = ca.MX.sym("y", model.n_states), ca.MX.sym("u", model.n_controls)
+    f = model.dynamics(y, u)
+    broken = ca.vertcat(f[:2], f[2] + 1e-12 * ca.sqrt(2.0 + y[8]), f[3:])
+    fake = Broken()
+    fake.__dict__["dynamics"] = ca.Function("dynamics", [y, u], [broken])
+    exc = failed(setup, model=fake, **{"grid.intervals": 20, "dive.depth": 5.0,
+                                       "continuation.min_step": 1.0})
+    first = exc.diagnostics[0]
+    assert first.startswith("the dynamics give NaN for the derivative of w (w')"), first
+    assert "interval" in first and "t = " in first
+    assert not exc.run.converged
+
+
+def test_nonfinite_iterate_is_named(setup):
+    cfg, model, tr = setup
+    from supercav_cli.problem import maneuvers
+    from supercav_cli.solve.transcription import TranscribedProblem, uniform_grid
+
+    mcfg, src = api.load_maneuver("dive", None, {"grid.intervals": (4, "x")})
+    man = maneuvers.dive(model, tr, mcfg, src)
+    tp = TranscribedProblem(man.ocp, uniform_grid(4))
+    t, y, u = maneuvers.trim_guess(model, tr, tp.nodes, 1.0)
+    x = tp.pack(t, y.T, u.T)
+    x[1 + 2 * 13 + 2] = np.inf  # w at node 2
+    lines = diagnostics.diagnose(tp, x, np.zeros(0), tp.bounds())
+    assert lines == ["the solver returned Inf for state w at t = 0.5 s (node 2)"]
+    # and a finite point: no NaN lines, a plain defect report in physical units
+    x[1 + 2 * 13 + 2] = y[2, 2] / 10.0  # back to trim
+    x[1 + 2 * 13 + 8] += 1.0 / 100.0  # z at node 2 one metre off (scale 100 m)
+    lines = diagnostics.diagnose(tp, x, np.zeros(0), tp.bounds())
+    assert lines[:2] == ["terminal depth off by 50 m",  # the guess ends at the start depth
+                         "dynamics defect 1 m in z at t = 0.375 s (the dynamics are not met on "
+                         "50% of the intervals)"], lines
+
+
+# ----------------------------------------------------------------------------- --overwrite
+def test_trim_and_rerun_obey_overwrite(tmp_path):
+    res = run_cli(["trim", "-o", "t.h5", "-q"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    res = run_cli(["rerun", "t.h5", "-q"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    before = digest(tmp_path / "t.rerun.h5")
+    res = run_cli(["rerun", "t.h5", "-q"], tmp_path)
+    assert res.returncode == 4 and "t.rerun.h5" in one_error_line(res.stderr)
+    assert digest(tmp_path / "t.rerun.h5") == before
+    with h5py.File(tmp_path / "t.h5") as a, h5py.File(tmp_path / "t.rerun.h5") as b:
+        assert b.attrs["kind"] == "trim" and b.attrs["converged"]
+        assert b.attrs["config"] == a.attrs["config"]
+        assert b.attrs["rerun_of_command_line"] == a.attrs["command_line"]
+        for name in a["states"]:
+            np.testing.assert_allclose(b["states"][name][()], a["states"][name][()],
+                                       rtol=0, atol=1e-9)
+    res = run_cli(["rerun", "missing.h5"], tmp_path)
+    assert res.returncode == 2 and "missing.h5" in one_error_line(res.stderr)
+
+
+# ----------------------------------------------------------------------------- rerun
+def test_rerun_reproduces_a_dive_from_stored_configs(tmp_path):
+    sub = tmp_path / "elsewhere"
+    sub.mkdir()
+    m = maneuver_file(sub, "mine.yaml", **{"cost.rate_weight": 0.02})
+    res = run_cli(["dive", "--depth", 4, "--nodes", 20, "-m", m, "-o", "d.h5", "-q"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    m.unlink()  # the maneuver file named on the command line is gone: the stored one counts
+    sub.rmdir()
+    res = run_cli(["rerun", "d.h5", "-o", "again.h5", "--json", "-q"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["converged"]
+    with h5py.File(tmp_path / "d.h5") as a, h5py.File(tmp_path / "again.h5") as b:
+        assert b.attrs["maneuver_config"] == a.attrs["maneuver_config"]
+        assert yaml.safe_load(b.attrs["maneuver_config"])["cost"]["rate_weight"] == 0.02
+        ta, tb = a["solver"].attrs["final_time"], b["solver"].attrs["final_time"]
+        assert abs(ta - tb) < 1e-9
+        for group in ("states", "controls"):
+            for name in a[group]:
+                xa, xb = a[group][name][()], b[group][name][()]
+                np.testing.assert_allclose(xb, xa, rtol=0, atol=1e-9)
+                # same machine, same operations: bit-identical
+                np.testing.assert_array_equal(xb, xa)
+        assert ta == tb
+
+
+def test_sweep_file_stores_sweep_text(tmp_path):
+    text = ("family: dive\nparameter: depth\nsettings:\n  grid.intervals: 20\n"
+            "chains:\n  - [2.0]\n")
+    (tmp_path / "one.yaml").write_text(text)
+    res = run_cli(["sweep", "one.yaml", "-o", "one.h5", "-q"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    with h5py.File(tmp_path / "one.h5") as h5:
+        assert h5.attrs["sweep"] == text
+        assert "config" in h5.attrs and "maneuver_config" in h5["case_000"].attrs
+    res = run_cli(["rerun", "one.h5"], tmp_path)
+    assert res.returncode == 2 and "supercav sweep" in one_error_line(res.stderr)
