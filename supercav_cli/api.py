@@ -126,6 +126,11 @@ def diagnose_run(solver, sol, verification, mcfg):
     labels = {"no_contact": ("no-contact clearance", "m") if nc.kind == "clearance"
               else ("no-contact angle alpha_p", "rad"),
               "intercept": ("intercept (squared miss distance / target radius^2)", "")}
+    if mcfg.family == "track":
+        radius = mcfg.track.target_radius
+        labels["intercept"] = ("intercept", "m", lambda value: (
+            f"target missed: miss distance at the final time "
+            f"{radius * math.sqrt(max(value, 0.0)):.3g} m, target radius {radius:g} m"))
     try:
         problem = solver.problem
         return diagnostics.diagnose(problem, sol.nlp.x, sol.nlp.g, problem.bounds(),
@@ -263,6 +268,8 @@ def maneuver_summary(model, run):
         "max_constraint_violation": float(sol.max_violation),
         "verification": run.verification.as_dict(),
     }
+    if run.extra.get("diagnostics"):
+        summary["diagnostics"] = list(run.extra["diagnostics"][:3])
     if run.family == "dive":
         summary["final_depth_error_m"] = float(abs(out["depth"][-1] - run.target))
     if run.family == "track":

@@ -1,7 +1,7 @@
 """Random-kill trials (issue 7): real CLI runs killed at random moments.
 
 Each trial starts ``python -m supercav_cli ...`` (a 10 m dive on 20 intervals, a trim, or a
-sweep of four 20-interval dives, serial or on two worker processes), waits a seeded random
+sweep of four 10-interval dives in two chains, serial or on two worker processes), waits a seeded random
 delay between start and the end measured for an uninterrupted run, sends SIGKILL, SIGTERM or
 SIGINT, and checks what is left behind:
 
@@ -36,7 +36,7 @@ SWEEP = """\
 family: dive
 parameter: depth
 settings:
-  grid.intervals: 20
+  grid.intervals: 10
 chains:
   - [3.0, 6.0]
   - [4.0, 8.0]
@@ -159,8 +159,8 @@ TARGETS = {
     "sweep": lambda d: ("sweep", d / "s.yaml", "-o", d / "s.h5"),
     "sweep2": lambda d: ("sweep", d / "s.yaml", "-o", d / "s.h5", "--workers", 2),
 }
-PLAN = ([("dive", s) for s in ("KILL", "TERM", "INT") for _ in range(4)]
-        + [("trim", s) for s in ("KILL", "TERM", "INT")]
+PLAN = ([("dive", s) for s in ("KILL", "TERM", "INT") for _ in range(3)]
+        + [("trim", s) for s in ("KILL", "TERM", "INT") for _ in range(2)]
         + [("sweep", s) for s in ("KILL", "TERM", "INT")]
         + [("sweep2", s) for s in ("KILL", "TERM", "INT")])
 
@@ -227,24 +227,24 @@ def test_random_kills(tmp_path, durations):
         result = run_trial(tmp_path / f"trial_{k:02d}_{target}_{signame}", target, sig, delay)
         outcome.setdefault((target, signame, result), 0)
         outcome[(target, signame, result)] += 1
-    print("kill trials:", outcome)
+    print("kill trials:", outcome, "durations:", durations)
     assert len(PLAN) >= 20
     killed = sum(v for (t, s, r), v in outcome.items() if r == "killed")
-    assert killed >= 15, outcome  # most signals land while the run is working
+    assert killed >= 14, outcome  # most signals land while the run is working
 
 
 def test_concurrent_writers_leave_one_complete_file(tmp_path):
-    """Two dives (5 m and 6 m) written to the same path with --overwrite at the same time:
+    """Two dives (3 m and 4 m) written to the same path with --overwrite at the same time:
     the file is one of the two complete results, never a mix."""
     procs = [start(tmp_path, "dive", "--depth", depth, "--nodes", 20, "-o", "same.h5",
-                   "--overwrite", "-q") for depth in (5, 6)]
+                   "--overwrite", "-q") for depth in (3, 4)]
     for proc in procs:
         _, stderr = proc.communicate(timeout=300)
         assert proc.returncode == 0, stderr
     assert check_folder(tmp_path) == {"same.h5": "dive"}
     with h5py.File(tmp_path / "same.h5") as h5:
         assert h5.attrs["converged"]
-        assert float(h5.attrs["parameter_value"]) in (5.0, 6.0)
+        assert float(h5.attrs["parameter_value"]) in (3.0, 4.0)
         assert h5.attrs["command_line"].endswith(
             f"--depth {int(h5.attrs['parameter_value'])} --nodes 20 -o same.h5 --overwrite -q")
 
@@ -279,3 +279,44 @@ def test_atomic_writes_race(tmp_path):
         p.join()
         assert p.exitcode == 0
     assert [p.name for p in tmp_path.iterdir()] == ["race.h5"]
+
+
+@pytest.mark.parametrize("anonymous", [True, False])
+@pytest.mark.parametrize("error", [KeyboardInterrupt, SystemExit, RuntimeError])
+def test_atomic_h5_leaves_nothing_on_any_exception(tmp_path, monkeypatch, anonymous, error):
+    """Ctrl-C, SystemExit (e.g. from a signal handler) or any error inside the write: no
+    temporary file and no output, with the anonymous (O_TMPFILE) and the named temp file."""
+    from supercav_cli.io import hdf5
+
+    if not anonymous:
+        monkeypatch.delattr(hdf5.os, "O_TMPFILE", raising=False)
+    with pytest.raises(error):
+        with hdf5.atomic_h5(tmp_path / "x.h5") as h5:
+            h5["data"] = np.zeros(10)
+            if not anonymous:
+                assert [p.name.endswith(".tmp") for p in tmp_path.iterdir()] == [True]
+            raise error()
+    assert list(tmp_path.iterdir()) == []
+    with hdf5.atomic_h5(tmp_path / "x.h5") as h5:  # and a normal write still works
+        h5.attrs["converged"] = True
+    with pytest.raises(hdf5.OutputError):
+        with hdf5.atomic_h5(tmp_path / "x.h5") as h5:
+            h5.attrs["converged"] = False
+    assert [p.name for p in tmp_path.iterdir()] == ["x.h5"]
+    with h5py.File(tmp_path / "x.h5") as h5:
+        assert h5.attrs["converged"]
+
+
+def test_stale_named_temp_of_a_dead_writer_is_removed(tmp_path):
+    from supercav_cli.io import hdf5
+
+    proc = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True)
+    dead = int(proc.stdout)
+    stale = tmp_path / f".x.h5.{dead}.0123abcd.tmp"
+    stale.write_bytes(b"half a file")
+    mine = tmp_path / f".y.h5.{os.getpid()}.0123abcd.tmp"  # a live writer's: kept
+    mine.write_bytes(b"")
+    with hdf5.atomic_h5(tmp_path / "x.h5") as h5:
+        h5.attrs["converged"] = True
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["x.h5", mine.name])

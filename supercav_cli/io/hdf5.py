@@ -111,7 +111,18 @@ def atomic_h5(path, overwrite=False):
             if fobj is not None:
                 fobj.flush()
                 os.fsync(fobj.fileno())
-                _publish_anonymous(fobj.fileno(), path, overwrite)
+                try:
+                    _publish_anonymous(fobj.fileno(), path, overwrite)
+                except OutputError:
+                    raise
+                except OSError:  # no linkat through /proc here: copy to a named temp file
+                    tmp = _temp_name(path)
+                    with open(tmp, "xb") as out:
+                        fobj.seek(0)
+                        out.write(fobj.read())
+                        out.flush()
+                        os.fsync(out.fileno())
+                    _publish_named(tmp, path, overwrite)
             else:
                 with open(tmp, "rb") as fh:
                     os.fsync(fh.fileno())

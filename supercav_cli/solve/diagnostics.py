@@ -180,7 +180,9 @@ def _declared(ctx, name, viol, g_rows, lbg, ubg, labels):
     if viol[worst] <= TOL:
         return []
     section, quantity = _group_kind(name)
-    label, unit = labels.get(name, (None, None))
+    label, unit, describe = (tuple(labels.get(name, ())) + (None, None, None))[:3]
+    if describe is not None:  # the caller knows what the row means physically
+        return [((3, float(viol[worst])), describe(float(g_rows[worst])))]
     if label is None:
         if section is not None:
             q_label, unit = _quantity(quantity, ctx.state_names, ctx.control_names)
@@ -299,7 +301,7 @@ def _active(ctx, lbx, ubx, lbg, ubg, g, slices, labels, violated):
                 (np.isfinite(lo_) & (rows <= lo_ + ACTIVE * np.maximum(np.abs(lo_), 1e-3)))
         share = float(np.mean(at))
         if share > 0:
-            label = labels.get(name, (None,))[0] or (
+            label = (tuple(labels.get(name, ())) + (None,))[0] or (
                 f"path constraint on {_group_kind(name)[1]}" if name != "no_contact"
                 else "no-contact constraint")
             out.append(((1, share), f"{label} at its limit on {share:.0%} of the grid"))
@@ -403,8 +405,9 @@ def diagnose(problem, x, g, bounds, p=None, status=None, resimulated=None, label
     problem: the TranscribedProblem; x, g: the NLP's last iterate and its constraint values;
     bounds: (lbx, ubx, lbg, ubg) as used by the solve; p: the parameters; status: the IPOPT
     return status; resimulated: (n+1, ny) states re-integrated with the iterate's controls;
-    labels: {group name: (label, unit)} for groups whose meaning the problem does not carry
-    (e.g. {"no_contact": ("no-contact clearance", "m")}); limit: at most that many lines.
+    labels: {group name: (label, unit) or (label, unit, describe)} for groups whose meaning the
+    problem does not carry (e.g. {"no_contact": ("no-contact clearance", "m")}); ``describe``
+    turns the worst row's value into the whole line; limit: at most that many lines.
     """
     labels = dict(labels or {})
     lbx, ubx, lbg, ubg = (np.asarray(b, float) for b in bounds)
