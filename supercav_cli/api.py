@@ -352,7 +352,7 @@ class StoredRun:
     path: Path
     kind: str
     cfg: object
-    maneuver_config: object  # None for a trim
+    maneuver_config: object  # None for a trim; for a sweep the dict of sweep.stored_sweep
     command_line: str
     version: str
 
@@ -378,8 +378,11 @@ def load_stored_run(path):
     if "config" not in attrs or kind not in ("trim", "dive", "turn", "track", "sweep"):
         raise ConfigError(f"{path}: not a supercav result file (no kind or config)")
     if kind == "sweep":
-        raise ConfigError(f"{path}: a sweep file; run its sweep again with `supercav sweep` "
-                          f"(the sweep file's text is stored in its 'sweep' attribute)")
+        from supercav_cli.sweep import stored_sweep
+
+        stored = stored_sweep(path)
+        cfg = model_config_from_yaml(stored["config"], f"{path}[config]")
+        return StoredRun(path, kind, cfg, stored, stored["command_line"], stored["version"])
     cfg = model_config_from_yaml(attrs["config"], f"{path}[config]")
     mcfg = None
     if kind != "trim":

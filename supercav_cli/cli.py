@@ -405,6 +405,7 @@ def rerun(
     file: Path = typer.Argument(..., help="A trim or maneuver HDF5 file written by supercav."),
     output: Optional[Path] = typer.Option(None, "--output", "-o", help="HDF5 file. Default: "
                                           "<name>.rerun.h5 next to FILE."),
+    workers: int = typer.Option(1, min=1, help="Sweeps: local processes, one chain each."),
     overwrite: bool = OverwriteOpt,
     quiet: bool = QuietOpt,
     json_out: bool = JsonOpt,
@@ -422,6 +423,9 @@ def rerun(
         check_writable(out, overwrite)
         extra = {"rerun_of": str(file), "rerun_of_command_line": stored.command_line,
                  "rerun_of_version": stored.version}
+        if stored.kind == "sweep":
+            _rerun_sweep(stored, out, workers, overwrite, quiet, json_out, extra)
+            return
         cfg = stored.cfg
         model = VehicleModel(cfg)
         if stored.kind == "trim":
@@ -448,6 +452,31 @@ def rerun(
             typer.echo(json.dumps(summary, indent=2))
         elif not quiet:
             _print_summary(summary, out)
+
+
+def _rerun_sweep(stored, out, workers, overwrite, quiet, json_out, extra):
+    """A sweep output again: its sweep text with the stored resolved configs."""
+    import json
+    import tempfile
+
+    from supercav_cli.sweep import run_sweep
+
+    info = stored.maneuver_config
+    with tempfile.TemporaryDirectory(prefix="supercav-rerun-") as tmp:
+        sweep_file = Path(tmp) / "sweep.yaml"
+        sweep_file.write_text(info["sweep"])
+        rows, wall = run_sweep(sweep_file, out, workers, None, False, overwrite, command_line(),
+                               resolved={"config": info["config"], "maneuver": info["maneuver"]},
+                               extra=extra)
+    ok = all(r["converged"] for r in rows.values())
+    if json_out:
+        typer.echo(json.dumps({"output": str(out), "wall_time_s": wall, "converged": ok,
+                               "cases": rows}, indent=2))
+    elif not quiet:
+        typer.echo(f"rerun of {stored.path}: {len(rows)} cases, "
+                   f"{'all converged' if ok else 'NOT ALL CONVERGED'}; wrote {out} ({wall:.1f} s)")
+    if not ok:
+        raise typer.Exit(EXIT_NO_SOLUTION)
 
 
 def run_unit(family):

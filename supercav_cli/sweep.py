@@ -70,7 +70,7 @@ def _resolve(name, sweep_path, default):
     return resolve_path(name, Path(sweep_path).parent) if name else package_config(default)
 
 
-def run_chain(sweep_path, chain_index, parts_dir, on_written=None):
+def run_chain(sweep_path, chain_index, parts_dir, on_written=None, resolved=None):
     """Solve one chain (in whatever process runs it); write each case as a part file.
 
     Returns the case names written. Everything is loaded from files, so the function can
@@ -79,10 +79,13 @@ def run_chain(sweep_path, chain_index, parts_dir, on_written=None):
     from supercav_cli import api
 
     sweep, _ = load_sweep(sweep_path)
-    cfg, model = api.load_model(_resolve(sweep.config, sweep_path, "default.yaml"))
-    overrides = {k: (v, f"sweep settings.{k}") for k, v in sweep.settings.items()}
-    mfile = _resolve(sweep.maneuver, sweep_path, f"maneuvers/{sweep.family}.yaml")
-    mcfg, source = api.load_maneuver(sweep.family, mfile, overrides)
+    if resolved:  # supercav rerun: the configs stored in a sweep output, not the named files
+        cfg, model, mcfg, source = _stored_configs(resolved)
+    else:
+        cfg, model = api.load_model(_resolve(sweep.config, sweep_path, "default.yaml"))
+        overrides = {k: (v, f"sweep settings.{k}") for k, v in sweep.settings.items()}
+        mfile = _resolve(sweep.maneuver, sweep_path, f"maneuvers/{sweep.family}.yaml")
+        mcfg, source = api.load_maneuver(sweep.family, mfile, overrides)
     tr = api.trim(cfg, model)
     names = [(n, v) for n, i, v in sweep.cases() if i == chain_index]
     written = []
@@ -108,6 +111,30 @@ def run_chain(sweep_path, chain_index, parts_dir, on_written=None):
 
     _solve_safely(api, cfg, model, mcfg, source, [v for _, v in names], tr, on_run=write)
     return written
+
+
+def _stored_configs(resolved):
+    """(cfg, model, maneuver config, source) from resolved YAML texts {config, maneuver}."""
+    from supercav_cli.config.loader import maneuver_config_from_yaml, model_config_from_yaml
+    from supercav_cli.model.vehicle import VehicleModel
+
+    cfg = model_config_from_yaml(resolved["config"], "stored config")
+    source = "stored maneuver_config"
+    return cfg, VehicleModel(cfg), maneuver_config_from_yaml(resolved["maneuver"], source), source
+
+
+def stored_sweep(output):
+    """What `supercav rerun` needs from a sweep output: the sweep file's text and the resolved
+    model and maneuver configs (of its first case; the sweep sets each case's value)."""
+    with h5py.File(output, "r") as h5:
+        cases = sorted(n for n in h5 if n.startswith("case_"))
+        if "sweep" not in h5.attrs or "config" not in h5.attrs or not cases:
+            raise ConfigError(f"{output}: a sweep output without a stored case; run its sweep "
+                              f"again with `supercav sweep`")
+        return {"sweep": str(h5.attrs["sweep"]), "config": str(h5.attrs["config"]),
+                "maneuver": str(h5[cases[0]].attrs["maneuver_config"]),
+                "command_line": str(h5.attrs.get("command_line", "")),
+                "version": str(h5.attrs.get("supercav_version", ""))}
 
 
 def _solve_safely(api, cfg, model, mcfg, source, values, tr, seed=None, on_run=None):
@@ -162,7 +189,7 @@ def read_cases(output):
         raise ConfigError(f"{output}: exists but is not a readable HDF5 file") from None
 
 
-def merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=False):
+def merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=False, extra=None):
     """Rewrite the output (atomically) with every case stored so far plus the new parts
     (``ignore_old``: only the parts, the old output is replaced)."""
     output = Path(output)
@@ -176,6 +203,8 @@ def merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=False):
         h5.attrs["parameter"] = sweep.parameter
         h5.attrs["command_line"] = command_line
         h5.attrs["sweep"] = Path(sweep_path).read_text()
+        for key, value in (extra or {}).items():
+            h5.attrs[key] = value
         sources = {}
         if old is not None:
             with h5py.File(old, "r") as src:
@@ -267,8 +296,11 @@ def _saved_after_interrupt(collect, output, sweep):
 
 
 def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overwrite=False,
-              command_line="", on_case=None):
-    """Run (or complete) a sweep; returns {case: summary row} of the whole output."""
+              command_line="", on_case=None, resolved=None, extra=None):
+    """Run (or complete) a sweep; returns {case: summary row} of the whole output.
+
+    ``resolved`` ({config, maneuver} YAML texts) replaces the configs the sweep file names
+    (supercav rerun); ``extra`` are further root attributes of the output."""
     sweep, sweep_path = load_sweep(sweep_path)
     output = Path(output)
     if output.exists() and not (resume or overwrite):
@@ -292,10 +324,11 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
         if fresh["pending"]:
             if not any(parts_dir.glob("case_*.h5")):
                 return {}
-            rows = merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=True)
+            rows = merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=True,
+                         extra=extra)
             fresh["pending"] = False
         else:
-            rows = merge(output, sweep, sweep_path, parts_dir, command_line)
+            rows = merge(output, sweep, sweep_path, parts_dir, command_line, extra=extra)
         for name, row in rows.items():
             if name not in seen:
                 seen.add(name)
@@ -326,7 +359,7 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
                                   "pip install 'supercav[dask]'") from None
             with Client(scheduler) as client:
                 futures = [client.submit(run_chain, str(sweep_path), i, str(parts_dir),
-                                         pure=False) for i in pending]
+                                         resolved=resolved, pure=False) for i in pending]
                 try:
                     for future in as_completed(futures):
                         future.result()
@@ -335,14 +368,16 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
                         client.cancel(futures)
                     raise
         elif workers > 1 and len(pending) > 1:
-            _run_pool(workers, [(str(sweep_path), i, str(parts_dir)) for i in pending])
+            _run_pool(workers, [(str(sweep_path), i, str(parts_dir), None, resolved)
+                                for i in pending])
         else:
             def merge_now(_name):
                 with lock:
                     collect()
 
             for i in pending:
-                run_chain(str(sweep_path), i, str(parts_dir), on_written=merge_now)
+                run_chain(str(sweep_path), i, str(parts_dir), on_written=merge_now,
+                          resolved=resolved)
     except interrupt.Interrupted as exc:
         stop.set()
         watcher.join()

@@ -199,7 +199,7 @@ def test_rerun_reproduces_a_dive_from_stored_configs(tmp_path):
         assert ta == tb
 
 
-def test_sweep_file_stores_sweep_text(tmp_path):
+def test_sweep_file_stores_sweep_text_and_reruns(tmp_path):
     text = ("family: dive\nparameter: depth\nsettings:\n  grid.intervals: 20\n"
             "chains:\n  - [2.0]\n")
     (tmp_path / "one.yaml").write_text(text)
@@ -208,5 +208,13 @@ def test_sweep_file_stores_sweep_text(tmp_path):
     with h5py.File(tmp_path / "one.h5") as h5:
         assert h5.attrs["sweep"] == text
         assert "config" in h5.attrs and "maneuver_config" in h5["case_000"].attrs
-    res = run_cli(["rerun", "one.h5"], tmp_path)
-    assert res.returncode == 2 and "supercav sweep" in one_error_line(res.stderr)
+    (tmp_path / "one.yaml").unlink()  # rerun needs only the output
+    res = run_cli(["rerun", "one.h5", "-q"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    with h5py.File(tmp_path / "one.h5") as a, h5py.File(tmp_path / "one.rerun.h5") as b:
+        assert b.attrs["sweep"] == text and b.attrs["rerun_of"] == "one.h5"
+        assert b.attrs["converged"] and b.attrs["config"] == a.attrs["config"]
+        ca_, cb = a["case_000"], b["case_000"]
+        assert cb.attrs["maneuver_config"] == ca_.attrs["maneuver_config"]
+        assert cb["solver"].attrs["final_time"] == ca_["solver"].attrs["final_time"]
+        np.testing.assert_array_equal(cb["states/z"][()], ca_["states/z"][()])
