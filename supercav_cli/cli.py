@@ -378,9 +378,10 @@ def sweep(
         def on_case(name, row):
             if not quiet:
                 mark = "ok " if row["converged"] else "FAILED"
+                why = "; ".join(row.get("diagnostics", [])[:1])
                 typer.echo(f"  {name} value {row['value']:g}: {mark} T = {row['duration_s']:.4f}"
-                           f" s, {row['iterations_total']} it, {row['solve_time_s']:.2f} s",
-                           err=True)
+                           f" s, {row['iterations_total']} it, {row['solve_time_s']:.2f} s"
+                           f"{' (' + why + ')' if why else ''}", err=True)
 
         rows, wall = run_sweep(file, out, workers, scheduler, resume, overwrite,
                                command_line(), on_case)

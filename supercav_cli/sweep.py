@@ -170,10 +170,13 @@ SUMMARY_COLUMNS = ("value", "converged", "duration_s", "iterations_total", "solv
 
 
 def summary_row(summary, value):
-    return {"value": value, "converged": summary["converged"],
-            "duration_s": summary["duration_s"], "iterations_total": summary["iterations_total"],
-            "solve_time_s": summary["solve_time_s"],
-            "max_position_error_m": summary["verification"]["max_position_error"]}
+    row = {"value": value, "converged": summary["converged"],
+           "duration_s": summary["duration_s"], "iterations_total": summary["iterations_total"],
+           "solve_time_s": summary["solve_time_s"],
+           "max_position_error_m": summary["verification"]["max_position_error"]}
+    if summary.get("diagnostics"):  # a failed case: why (top three lines)
+        row["diagnostics"] = summary["diagnostics"]
+    return row
 
 
 def read_cases(output):
