@@ -63,11 +63,11 @@ def trim_summary(model, result):
     return rows
 
 
-def write_trim(path, cfg, model, result, command_line, overwrite=False):
+def write_trim(path, cfg, model, result, command_line, overwrite=False, extra=None):
     der = trajectory_outputs(model, result.state[None, :], result.controls[None, :])
     with hdf5.atomic_h5(path, overwrite) as h5:
         hdf5.write_root_attrs(h5, "trim", command_line, dump_config(cfg), result.status,
-                              result.success)
+                              result.success, extra)
         hdf5.write_trajectory(h5, model, np.zeros(1), result.state[None, :],
                               result.controls[None, :], der)
         g = h5.create_group("solver")
@@ -105,7 +105,43 @@ class ManeuverRun:
 
     @property
     def converged(self):
-        return self.solution.success and abs(self.reached - self.target) < 1e-9
+        return (self.solution.success and abs(self.reached - self.target) < 1e-9
+                and self.finite)
+
+    @property
+    def finite(self):
+        """No NaN/Inf in the solution or its re-simulation."""
+        sol = self.solution
+        return bool(np.isfinite(sol.t_final) and np.all(np.isfinite(sol.states))
+                    and np.all(np.isfinite(sol.controls))
+                    and np.all(np.isfinite(self.verification.states)))
+
+
+def diagnose_run(solver, sol, verification, mcfg):
+    """Plain-language reasons why ``sol`` (the last step of a continuation) failed, most severe
+    first (supercav_cli/solve/diagnostics.py). Never raises: a diagnostic must not hide the
+    failure it describes."""
+    from supercav_cli.solve import diagnostics
+
+    nc = mcfg.no_contact
+    labels = {"no_contact": ("no-contact clearance", "m") if nc.kind == "clearance"
+              else ("no-contact angle alpha_p", "rad"),
+              "intercept": ("intercept (squared miss distance / target radius^2)", "")}
+    if mcfg.family == "track":
+        radius = mcfg.track.target_radius
+        labels["intercept"] = ("intercept", "m", lambda value: (
+            f"target missed: miss distance at the final time "
+            f"{radius * math.sqrt(max(value, 0.0)):.3g} m, target radius {radius:g} m"))
+    try:
+        problem = solver.problem
+        return diagnostics.diagnose(problem, sol.nlp.x, sol.nlp.g, problem.bounds(),
+                                    p=problem.ocp.parameters, status=sol.status,
+                                    resimulated=verification.states, labels=labels)
+    except Exception as exc:  # pragma: no cover - reported instead of a traceback
+        from supercav_cli import interrupt
+
+        interrupt.check()
+        return [f"(diagnostics failed: {type(exc).__name__}: {exc})"]
 
 
 def grid_nodes(grid):
@@ -197,6 +233,7 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
                           sol, stages, check, tr, mcfg,
                           time.perf_counter() - (start if not runs else t0), build_time)
         if not run.converged:
+            run.extra["diagnostics"] = diagnose_run(solver, sol, check, mcfg)
             exc = ManeuverNotConverged(
                 f"{mcfg.family} to {man.parameter_name} {target:g} {man.parameter_unit} not "
                 f"found: the last step ({stages[-1].value:g} {man.parameter_unit}) ended with "
@@ -204,6 +241,7 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
                 f"{sol.max_violation:.3g} in '{sol.worst_group}'; continuation reached "
                 f"{reached:g} {man.parameter_unit}", run)
             exc.runs = runs
+            exc.diagnostics = run.extra["diagnostics"]
             raise exc
         runs.append(run)
         if on_run:
@@ -244,6 +282,8 @@ def maneuver_summary(model, run):
         "max_constraint_violation": float(sol.max_violation),
         "verification": run.verification.as_dict(),
     }
+    if run.extra.get("diagnostics"):
+        summary["diagnostics"] = list(run.extra["diagnostics"][:3])
     if run.family == "dive":
         summary["final_depth_error_m"] = float(abs(out["depth"][-1] - run.target))
     if run.family == "track":
@@ -291,6 +331,8 @@ def write_maneuver_group(h5, model, run, der):
                          "cost_rate_integral": sol.cost_rates,
                          "transcription": run.maneuver_config.transcription,
                          "intervals": len(sol.controls)})
+    if run.extra.get("diagnostics"):
+        g.attrs["diagnostics"] = "\n".join(run.extra["diagnostics"])
     stages = np.array([(s.value, s.success, s.iterations, s.wall_time, s.t_final)
                        for s in run.stages], float)
     ds = g.create_dataset("continuation", data=stages)
@@ -302,11 +344,12 @@ def write_maneuver_group(h5, model, run, der):
     hdf5.write_trajectory_states(g, model, run.verification.states)
 
 
-def write_maneuver(path, cfg, model, run, command_line, overwrite=False):
+def write_maneuver(path, cfg, model, run, command_line, overwrite=False, extra=None):
     summary, der = maneuver_summary(model, run)
     with hdf5.atomic_h5(path, overwrite) as h5:
         hdf5.write_root_attrs(h5, run.family, command_line, dump_config(cfg),
-                              run.solution.status, run.converged, maneuver_attrs(run))
+                              run.solution.status, run.converged,
+                              {**maneuver_attrs(run), **(extra or {})})
         write_maneuver_group(h5, model, run, der)
     return summary
 
@@ -314,6 +357,54 @@ def write_maneuver(path, cfg, model, run, command_line, overwrite=False):
 def not_converged_path(path):
     path = Path(path)
     return path.with_name(path.stem + ".not-converged" + path.suffix)
+
+
+@dataclass
+class StoredRun:
+    """What a result file needs to be computed again: its kind and resolved configs."""
+
+    path: Path
+    kind: str
+    cfg: object
+    maneuver_config: object  # None for a trim; for a sweep the dict of sweep.stored_sweep
+    command_line: str
+    version: str
+
+
+def load_stored_run(path):
+    """The stored, fully resolved configs of a trim or maneuver file (not the paths named in
+    its command line, which may have moved). ConfigError for anything else."""
+    import h5py
+
+    from supercav_cli.config.loader import (ConfigError, maneuver_config_from_yaml,
+                                            model_config_from_yaml)
+
+    path = Path(path)
+    try:
+        h5 = h5py.File(path, "r")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: file not found") from None
+    except OSError:
+        raise ConfigError(f"{path}: not a readable HDF5 file") from None
+    with h5:
+        attrs = dict(h5.attrs)
+    kind = str(attrs.get("kind", ""))
+    if "config" not in attrs or kind not in ("trim", "dive", "turn", "track", "sweep"):
+        raise ConfigError(f"{path}: not a supercav result file (no kind or config)")
+    if kind == "sweep":
+        from supercav_cli.sweep import stored_sweep
+
+        stored = stored_sweep(path)
+        cfg = model_config_from_yaml(stored["config"], f"{path}[config]")
+        return StoredRun(path, kind, cfg, stored, stored["command_line"], stored["version"])
+    cfg = model_config_from_yaml(attrs["config"], f"{path}[config]")
+    mcfg = None
+    if kind != "trim":
+        if "maneuver_config" not in attrs:
+            raise ConfigError(f"{path}: a {kind} file without a stored maneuver_config")
+        mcfg = maneuver_config_from_yaml(attrs["maneuver_config"], f"{path}[maneuver_config]")
+    return StoredRun(path, kind, cfg, mcfg, str(attrs.get("command_line", "")),
+                     str(attrs.get("supercav_version", "")))
 
 
 def verify_file(path, tol=1e-9):

@@ -1,7 +1,9 @@
 """The `supercav` command line: a thin Typer layer over supercav_cli.api.
 
 Exit codes: 0 success; 2 invalid input (config, options, files); 3 no solution (trim does
-not exist, solver did not converge); 4 output cannot be written; 130 interrupted.
+not exist, solver did not converge, NaN/Inf); 4 output cannot be written; 130 interrupted by
+SIGINT (Ctrl-C), 143 terminated by SIGTERM (128 + signal number). README: "Exit codes and
+error behaviour".
 """
 
 import shlex
@@ -15,7 +17,7 @@ import typer
 
 from supercav_cli import __version__
 
-EXIT_INPUT, EXIT_NO_SOLUTION, EXIT_OUTPUT, EXIT_INTERRUPTED = 2, 3, 4, 130
+EXIT_INPUT, EXIT_NO_SOLUTION, EXIT_OUTPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 2, 3, 4, 130, 143
 
 app = typer.Typer(add_completion=False, pretty_exceptions_enable=False,
                   help="Minimum-time maneuvers for supercavitating vehicles.")
@@ -30,6 +32,31 @@ def fail(message, code):
     raise typer.Exit(code)
 
 
+def interrupted_message(exc):
+    """The one line for an interrupted run: what was saved (sweeps) or that nothing was."""
+    from supercav_cli import interrupt
+
+    name = exc.name if isinstance(exc, interrupt.Interrupted) else "SIGINT"
+    detail = getattr(exc, "detail", None)
+    if detail:
+        return f"interrupted ({name}); {detail}"
+    written = interrupt.written()
+    if written:
+        return f"interrupted ({name}) after {', '.join(written)} was written"
+    return f"interrupted ({name}); no output was written"
+
+
+def exit_interrupted(exc):
+    from supercav_cli import interrupt
+
+    code = exc.exit_code if isinstance(exc, interrupt.Interrupted) else EXIT_INTERRUPTED
+    try:
+        typer.echo(f"supercav: error: {interrupted_message(exc)}", err=True)
+    except BaseException:  # a closed stderr or a second signal: still exit with the code
+        pass
+    raise SystemExit(code)
+
+
 @contextmanager
 def handled_errors():
     """Map the library's exceptions to one-line messages and exit codes (no tracebacks)."""
@@ -37,6 +64,7 @@ def handled_errors():
     from supercav_cli.io.hdf5 import OutputError
     from supercav_cli.api import ManeuverNotConverged
     from supercav_cli.problem.trim import TrimNotFound
+    from supercav_cli import interrupt
 
     try:
         yield
@@ -48,8 +76,13 @@ def handled_errors():
         fail(str(exc), EXIT_NO_SOLUTION)
     except OutputError as exc:
         fail(str(exc), EXIT_OUTPUT)
-    except KeyboardInterrupt:
-        fail("interrupted; no output was written", EXIT_INTERRUPTED)
+    except (interrupt.Interrupted, KeyboardInterrupt) as exc:
+        exit_interrupted(exc)
+    except Exception:
+        if interrupt.pending() is None:
+            raise
+        # a signal that a library (CasADi, HDF5) turned into its own error
+        exit_interrupted(interrupt.Interrupted(interrupt.pending()))
 
 
 def version_callback(value: bool):
@@ -150,6 +183,7 @@ def _solve_and_write(family, overrides, config, maneuver, speed, output, overwri
     from supercav_cli.io.hdf5 import check_writable
 
     check_writable(output, overwrite)
+    check_not_converged_writable(output, overwrite)
     # every input is validated (YAML only) before the vehicle's CasADi functions are built
     cfg = api.load_model_config(config, speed=speed)
     mcfg, source = api.load_maneuver(family, maneuver, overrides, cfg)
@@ -170,16 +204,49 @@ def _solve_and_write(family, overrides, config, maneuver, speed, output, overwri
     try:
         run = api.run_maneuver(cfg, model, mcfg, source, _progress(quiet, unit, name))
     except api.ManeuverNotConverged as exc:
-        bad = api.not_converged_path(output)
-        api.write_maneuver(bad, cfg, model, exc.run, command_line(), overwrite=True)
-        typer.echo(f"supercav: error: {exc}; best iterate written to {bad} (flagged "
-                   f"converged = false)", err=True)
-        raise typer.Exit(EXIT_NO_SOLUTION)
+        report_not_converged(exc, output, cfg, model, overwrite, json_out)
     summary = api.write_maneuver(output, cfg, model, run, command_line(), overwrite)
     if json_out:
         typer.echo(json.dumps(summary, indent=2))
     elif not quiet:
         _print_summary(summary, output)
+
+
+def check_not_converged_writable(output, overwrite):
+    """A failed run writes its best iterate to <name>.not-converged.h5: refuse at once, before
+    solving, if that file exists and --overwrite was not given (the converged <name>.h5 is
+    never touched by a failed run)."""
+    from supercav_cli import api
+    from supercav_cli.io.hdf5 import OutputError, check_writable
+
+    bad = api.not_converged_path(output)
+    try:
+        check_writable(bad, overwrite)
+    except OutputError:
+        raise OutputError(f"{bad}: file exists (the best iterate of an earlier failed run), "
+                          f"and a failed run would replace it; pass --overwrite or remove it") \
+            from None
+
+
+def report_not_converged(exc, output, cfg, model, overwrite, json_out):
+    """Write the best iterate flagged converged = false next to ``output``; one message line
+    with the top three diagnostics; exit 3."""
+    import json
+
+    from supercav_cli import api
+
+    bad = api.not_converged_path(output)
+    summary = api.write_maneuver(bad, cfg, model, exc.run, command_line(), overwrite)
+    lines = list(getattr(exc, "diagnostics", []) or [])[:3]
+    why = f" ({'; '.join(lines)})" if lines else ""
+    if json_out:
+        summary["diagnostics"] = lines
+        summary["error"] = str(exc)
+        summary["output"] = str(bad)
+        typer.echo(json.dumps(summary, indent=2))
+    typer.echo(f"supercav: error: {exc}{why}; best iterate written to {bad} (flagged "
+               f"converged = false)", err=True)
+    raise typer.Exit(EXIT_NO_SOLUTION)
 
 
 AlphaOpt = typer.Option(None, help="Weight of the control-rate term (maneuver: "
@@ -313,9 +380,10 @@ def sweep(
         def on_case(name, row):
             if not quiet:
                 mark = "ok " if row["converged"] else "FAILED"
+                why = "; ".join(row.get("diagnostics", [])[:1])
                 typer.echo(f"  {name} value {row['value']:g}: {mark} T = {row['duration_s']:.4f}"
-                           f" s, {row['iterations_total']} it, {row['solve_time_s']:.2f} s",
-                           err=True)
+                           f" s, {row['iterations_total']} it, {row['solve_time_s']:.2f} s"
+                           f"{' (' + why + ')' if why else ''}", err=True)
 
         rows, wall = run_sweep(file, out, workers, scheduler, resume, overwrite,
                                command_line(), on_case)
@@ -333,6 +401,89 @@ def sweep(
             typer.echo(f"wrote {out} ({wall:.1f} s)")
         if not ok:
             raise typer.Exit(EXIT_NO_SOLUTION)
+
+
+@app.command()
+def rerun(
+    file: Path = typer.Argument(..., help="A trim or maneuver HDF5 file written by supercav."),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", help="HDF5 file. Default: "
+                                          "<name>.rerun.h5 next to FILE."),
+    workers: int = typer.Option(1, min=1, help="Sweeps: local processes, one chain each."),
+    overwrite: bool = OverwriteOpt,
+    quiet: bool = QuietOpt,
+    json_out: bool = JsonOpt,
+):
+    """Compute a stored result again from the resolved configs stored in it."""
+    with handled_errors():
+        import json
+
+        from supercav_cli import api
+        from supercav_cli.io.hdf5 import check_writable
+        from supercav_cli.model.vehicle import VehicleModel
+
+        out = output or file.with_name(file.stem + ".rerun" + file.suffix)
+        stored = api.load_stored_run(file)
+        check_writable(out, overwrite)
+        extra = {"rerun_of": str(file), "rerun_of_command_line": stored.command_line,
+                 "rerun_of_version": stored.version}
+        if stored.kind == "sweep":
+            _rerun_sweep(stored, out, workers, overwrite, quiet, json_out, extra)
+            return
+        cfg = stored.cfg
+        model = VehicleModel(cfg)
+        if stored.kind == "trim":
+            result = api.trim(cfg, model)
+            api.write_trim(out, cfg, model, result, command_line(), overwrite, extra)
+            if json_out:
+                typer.echo(json.dumps({"kind": "trim", "output": str(out),
+                                       "status": result.status}, indent=2))
+            elif not quiet:
+                typer.echo(f"trim at {result.speed:g} m/s: {result.status}; wrote {out}")
+            return
+        check_not_converged_writable(out, overwrite)
+        mcfg = stored.maneuver_config
+        if not quiet:
+            typer.echo(f"rerun of {file}: {stored.kind}, {mcfg.grid.intervals} intervals",
+                       err=True)
+        try:
+            run = api.run_maneuver(cfg, model, mcfg, f"{file}[maneuver_config]",
+                                   _progress(quiet, run_unit(stored.kind), stored.kind))
+        except api.ManeuverNotConverged as exc:
+            report_not_converged(exc, out, cfg, model, overwrite, json_out)
+        summary = api.write_maneuver(out, cfg, model, run, command_line(), overwrite, extra)
+        if json_out:
+            typer.echo(json.dumps(summary, indent=2))
+        elif not quiet:
+            _print_summary(summary, out)
+
+
+def _rerun_sweep(stored, out, workers, overwrite, quiet, json_out, extra):
+    """A sweep output again: its sweep text with the stored resolved configs."""
+    import json
+    import tempfile
+
+    from supercav_cli.sweep import run_sweep
+
+    info = stored.maneuver_config
+    with tempfile.TemporaryDirectory(prefix="supercav-rerun-") as tmp:
+        sweep_file = Path(tmp) / "sweep.yaml"
+        sweep_file.write_text(info["sweep"])
+        rows, wall = run_sweep(sweep_file, out, workers, None, False, overwrite, command_line(),
+                               resolved={"config": info["config"], "maneuver": info["maneuver"]},
+                               extra=extra)
+    ok = all(r["converged"] for r in rows.values())
+    if json_out:
+        typer.echo(json.dumps({"output": str(out), "wall_time_s": wall, "converged": ok,
+                               "cases": rows}, indent=2))
+    elif not quiet:
+        typer.echo(f"rerun of {stored.path}: {len(rows)} cases, "
+                   f"{'all converged' if ok else 'NOT ALL CONVERGED'}; wrote {out} ({wall:.1f} s)")
+    if not ok:
+        raise typer.Exit(EXIT_NO_SOLUTION)
+
+
+def run_unit(family):
+    return {"dive": "m", "turn": "deg", "track": "deg"}.get(family, "")
 
 
 @app.command()
@@ -357,4 +508,11 @@ def verify(
 
 
 def main():
-    app()
+    """Console entry: SIGINT/SIGTERM end the run with a one-line message and 128 + signal."""
+    from supercav_cli import interrupt
+
+    interrupt.install()
+    try:
+        app()
+    except (interrupt.Interrupted, KeyboardInterrupt) as exc:  # outside a command's body
+        exit_interrupted(exc)

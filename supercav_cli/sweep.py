@@ -20,7 +20,7 @@ import h5py
 import numpy as np
 from pydantic import Field, ValidationError, model_validator
 
-from supercav_cli import __version__
+from supercav_cli import __version__, interrupt
 from supercav_cli.config.loader import ConfigError, read_yaml, resolve_path, validate
 from supercav_cli.config.schema import FieldError, Finite, Strict
 from supercav_cli.io import hdf5
@@ -124,7 +124,7 @@ def _resolve(name, sweep_path, default):
     return resolve_path(name, Path(sweep_path).parent) if name else package_config(default)
 
 
-def run_chain(sweep_path, chain_index, parts_dir, on_written=None):
+def run_chain(sweep_path, chain_index, parts_dir, on_written=None, resolved=None):
     """Solve one chain (in whatever process runs it); write each case as a part file.
 
     Returns the case names written. Everything is loaded from files, so the function can
@@ -133,10 +133,13 @@ def run_chain(sweep_path, chain_index, parts_dir, on_written=None):
     from supercav_cli import api
 
     sweep, _ = load_sweep(sweep_path)
-    cfg, model = api.load_model(_resolve(sweep.config, sweep_path, "default.yaml"))
-    overrides = {k: (v, f"sweep settings.{k}") for k, v in sweep.settings.items()}
-    mfile = _resolve(sweep.maneuver, sweep_path, f"maneuvers/{sweep.family}.yaml")
-    mcfg, source = api.load_maneuver(sweep.family, mfile, overrides)
+    if resolved:  # supercav rerun: the configs stored in a sweep output, not the named files
+        cfg, model, mcfg, source = _stored_configs(resolved)
+    else:
+        cfg, model = api.load_model(_resolve(sweep.config, sweep_path, "default.yaml"))
+        overrides = {k: (v, f"sweep settings.{k}") for k, v in sweep.settings.items()}
+        mfile = _resolve(sweep.maneuver, sweep_path, f"maneuvers/{sweep.family}.yaml")
+        mcfg, source = api.load_maneuver(sweep.family, mfile, overrides)
     tr = api.trim(cfg, model)
     names = [(n, v) for n, i, v in sweep.cases() if i == chain_index]
     written = []
@@ -162,6 +165,30 @@ def run_chain(sweep_path, chain_index, parts_dir, on_written=None):
 
     _solve_safely(api, cfg, model, mcfg, source, [v for _, v in names], tr, on_run=write)
     return written
+
+
+def _stored_configs(resolved):
+    """(cfg, model, maneuver config, source) from resolved YAML texts {config, maneuver}."""
+    from supercav_cli.config.loader import maneuver_config_from_yaml, model_config_from_yaml
+    from supercav_cli.model.vehicle import VehicleModel
+
+    cfg = model_config_from_yaml(resolved["config"], "stored config")
+    source = "stored maneuver_config"
+    return cfg, VehicleModel(cfg), maneuver_config_from_yaml(resolved["maneuver"], source), source
+
+
+def stored_sweep(output):
+    """What `supercav rerun` needs from a sweep output: the sweep file's text and the resolved
+    model and maneuver configs (of its first case; the sweep sets each case's value)."""
+    with h5py.File(output, "r") as h5:
+        cases = sorted(n for n in h5 if n.startswith("case_"))
+        if "sweep" not in h5.attrs or "config" not in h5.attrs or not cases:
+            raise ConfigError(f"{output}: a sweep output without a stored case; run its sweep "
+                              f"again with `supercav sweep`")
+        return {"sweep": str(h5.attrs["sweep"]), "config": str(h5.attrs["config"]),
+                "maneuver": str(h5[cases[0]].attrs["maneuver_config"]),
+                "command_line": str(h5.attrs.get("command_line", "")),
+                "version": str(h5.attrs.get("supercav_version", ""))}
 
 
 def _solve_safely(api, cfg, model, mcfg, source, values, tr, seed=None, on_run=None):
@@ -197,10 +224,13 @@ SUMMARY_COLUMNS = ("value", "converged", "duration_s", "iterations_total", "solv
 
 
 def summary_row(summary, value):
-    return {"value": value, "converged": summary["converged"],
-            "duration_s": summary["duration_s"], "iterations_total": summary["iterations_total"],
-            "solve_time_s": summary["solve_time_s"],
-            "max_position_error_m": summary["verification"]["max_position_error"]}
+    row = {"value": value, "converged": summary["converged"],
+           "duration_s": summary["duration_s"], "iterations_total": summary["iterations_total"],
+           "solve_time_s": summary["solve_time_s"],
+           "max_position_error_m": summary["verification"]["max_position_error"]}
+    if summary.get("diagnostics"):  # a failed case: why (top three lines)
+        row["diagnostics"] = summary["diagnostics"]
+    return row
 
 
 def read_cases(output):
@@ -216,11 +246,12 @@ def read_cases(output):
         raise ConfigError(f"{output}: exists but is not a readable HDF5 file") from None
 
 
-def merge(output, sweep, sweep_path, parts_dir, command_line):
-    """Rewrite the output (atomically) with every case stored so far plus the new parts."""
+def merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=False, extra=None):
+    """Rewrite the output (atomically) with every case stored so far plus the new parts
+    (``ignore_old``: only the parts, the old output is replaced)."""
     output = Path(output)
     parts = {p.stem: p for p in Path(parts_dir).glob("case_*.h5")}
-    old = output if output.exists() else None
+    old = output if output.exists() and not ignore_old else None
     rows = {}
     with hdf5.atomic_h5(output, overwrite=True) as h5:
         h5.attrs["supercav_version"] = __version__
@@ -229,6 +260,8 @@ def merge(output, sweep, sweep_path, parts_dir, command_line):
         h5.attrs["parameter"] = sweep.parameter
         h5.attrs["command_line"] = command_line
         h5.attrs["sweep"] = Path(sweep_path).read_text()
+        for key, value in (extra or {}).items():
+            h5.attrs[key] = value
         sources = {}
         if old is not None:
             with h5py.File(old, "r") as src:
@@ -267,17 +300,73 @@ def merge(output, sweep, sweep_path, parts_dir, command_line):
     return {n: rows[n] for n in names}
 
 
+def _run_pool(workers, tasks):
+    """Chains on local spawned processes. On any exception (Ctrl-C, SIGTERM, a failing chain)
+    the workers are terminated at once instead of being waited for; they also die with this
+    process if it is killed (interrupt.worker_init)."""
+    import multiprocessing
+    import os
+
+    ctx = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                               initializer=interrupt.worker_init, initargs=(os.getpid(),))
+    try:
+        futures = [pool.submit(run_chain, *task) for task in tasks]
+        for future in futures:
+            future.result()
+    except BaseException:
+        with interrupt.deferred():
+            _terminate_pool(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _terminate_pool(pool):
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in procs:
+        proc.join(5.0)
+        if proc.is_alive():
+            proc.kill()
+            proc.join(5.0)
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _saved_after_interrupt(collect, output, sweep):
+    """Merge what the chains finished before the interrupt; describe it in one line."""
+    try:
+        with interrupt.deferred():
+            rows = collect()
+    except BaseException:  # a second signal, or the merge failed: report what is on disk
+        try:
+            rows = read_cases(output)
+        except Exception:
+            rows = {}
+    total = len(sweep.cases())
+    if not rows:
+        return f"none of the {total} cases was finished, so {output} holds no new case"
+    names = ", ".join(sorted(rows))
+    return (f"{len(rows)} of {total} cases are saved in {output} ({names}); run the same "
+            f"command with --resume to continue")
+
+
 def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overwrite=False,
-              command_line="", on_case=None):
-    """Run (or complete) a sweep; returns {case: summary row} of the whole output."""
+              command_line="", on_case=None, resolved=None, extra=None):
+    """Run (or complete) a sweep; returns {case: summary row} of the whole output.
+
+    ``resolved`` ({config, maneuver} YAML texts) replaces the configs the sweep file names
+    (supercav rerun); ``extra`` are further root attributes of the output."""
     sweep, sweep_path = load_sweep(sweep_path)
     check_sweep(sweep, sweep_path)  # every input error before anything is written
     output = Path(output)
     if output.exists() and not (resume or overwrite):
         raise hdf5.OutputError(f"{output}: file exists; pass --resume to complete it or "
                                f"--overwrite to start again")
-    if output.exists() and overwrite and not resume:
-        output.unlink()
+    # --overwrite: the old file stays in place until the first new case replaces it, so an
+    # interrupted or failing restart does not destroy it for nothing
+    fresh = {"pending": bool(overwrite and not resume and output.exists())}
     parts_dir = output.with_name(output.name + ".parts")
     parts_dir.mkdir(parents=True, exist_ok=True)
     done = {n for n, r in read_cases(output).items() if r["converged"]} if resume else set()
@@ -290,7 +379,14 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
     seen = set()
 
     def collect():
-        rows = merge(output, sweep, sweep_path, parts_dir, command_line)
+        if fresh["pending"]:
+            if not any(parts_dir.glob("case_*.h5")):
+                return {}
+            rows = merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=True,
+                         extra=extra)
+            fresh["pending"] = False
+        else:
+            rows = merge(output, sweep, sweep_path, parts_dir, command_line, extra=extra)
         for name, row in rows.items():
             if name not in seen:
                 seen.add(name)
@@ -321,24 +417,30 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
                                   "pip install 'supercav[dask]'") from None
             with Client(scheduler) as client:
                 futures = [client.submit(run_chain, str(sweep_path), i, str(parts_dir),
-                                         pure=False) for i in pending]
-                for future in as_completed(futures):
-                    future.result()
+                                         resolved=resolved, pure=False) for i in pending]
+                try:
+                    for future in as_completed(futures):
+                        future.result()
+                except BaseException:  # interrupted: do not leave the chains running
+                    with interrupt.deferred():
+                        client.cancel(futures)
+                    raise
         elif workers > 1 and len(pending) > 1:
-            import multiprocessing
-
-            ctx = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-                for future in [pool.submit(run_chain, str(sweep_path), i, str(parts_dir))
-                               for i in pending]:
-                    future.result()
+            _run_pool(workers, [(str(sweep_path), i, str(parts_dir), None, resolved)
+                                for i in pending])
         else:
             def merge_now(_name):
                 with lock:
                     collect()
 
             for i in pending:
-                run_chain(str(sweep_path), i, str(parts_dir), on_written=merge_now)
+                run_chain(str(sweep_path), i, str(parts_dir), on_written=merge_now,
+                          resolved=resolved)
+    except interrupt.Interrupted as exc:
+        stop.set()
+        watcher.join()
+        exc.detail = _saved_after_interrupt(collect, output, sweep)
+        raise
     finally:
         stop.set()
         watcher.join()
