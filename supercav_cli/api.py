@@ -135,7 +135,7 @@ def diagnose_run(solver, sol, verification, mcfg):
     try:
         problem = solver.problem
         return diagnostics.diagnose(problem, sol.nlp.x, sol.nlp.g, problem.bounds(),
-                                    p=problem.ocp.parameters, status=sol.status,
+                                    p=problem.params(), status=sol.status,
                                     resimulated=verification.states, labels=labels)
     except Exception as exc:  # pragma: no cover - reported instead of a traceback
         from supercav_cli import interrupt

@@ -100,7 +100,7 @@ def test_max_iter_cli_reports_violations_and_keeps_good_file(tmp_path):
 
 
 def test_unreachable_dive_names_the_final_time_bound(setup):
-    exc = failed(setup, **{"grid.intervals": 20, "dive.depth": 50.0, "final_time.max": 0.3,
+    exc = failed(setup, **{"grid.intervals": 20, "dive.depth": 50.0, "final_time.max": 0.3, "final_time.guess": 0.3,
                            "solver.max_iter": 150, "continuation.min_step": 5.0})
     lines = exc.diagnostics
     assert any(line.startswith("final time at its upper bound 0.3 s") for line in lines[:3]), \

@@ -505,7 +505,7 @@ def check_maneuver(mcfg, cfg, source, overrides=None):
 def model_config_from_yaml(text, source):
     """A ModelConfig from the resolved YAML stored in a result file."""
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError:
         raise ConfigError(f"{source}: stored config is not valid YAML") from None
     return validate(ModelConfig, data, source, {})
@@ -517,12 +517,12 @@ def maneuver_config_from_yaml(text, source):
     from supercav_cli.config.schema import Maneuver
 
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        node = yaml.compose(text, Loader=_Loader)
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError:
         raise ConfigError(f"{source}: stored maneuver config is not valid YAML") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{source}:1: expected a mapping of keys to values at the top level")
     lines = {}
-    _record_lines(node, (), lines)
+    _record_lines(node, (), lines, source)
     return validate(Maneuver, data, source, lines)

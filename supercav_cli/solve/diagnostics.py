@@ -99,7 +99,7 @@ class _Context:
         ocp = problem.ocp
         self.problem, self.ocp = problem, ocp
         self.x = np.asarray(x, float)
-        self.p = np.asarray(ocp.parameters if p is None else p, float)
+        self.p = np.asarray(problem.params() if p is None else p, float)
         self.t_final, self.states, self.controls = problem.unpack(self.x)
         t = self.t_final if np.isfinite(self.t_final) else float(ocp.final_time[1])
         self.t_safe = t
@@ -393,7 +393,7 @@ def constraint_values(problem, x, p=None):
         nlp = problem.nlp
         fn = ca.Function("g", [nlp["x"], nlp["p"]], [nlp["g"]])
         problem._diagnostics_g = fn  # cached on the problem: built once per NLP
-    p = np.asarray(problem.ocp.parameters if p is None else p, float)
+    p = np.asarray(problem.params() if p is None else p, float)
     return np.array(fn(np.asarray(x, float), p).full()).ravel()
 
 
