@@ -371,7 +371,12 @@ def track(model, trim, mcfg, source):
         ocp.parameters = np.concatenate([start, velocity])
 
     def adapt(times, states, controls, old, new):
-        return times[-1], states, controls
+        # as for turns: the previous intercept stretched in time by the ratio of the first
+        # guesses' durations, then as it is (bounded budget). Measured: from the unstretched
+        # 80 deg intercept, the 90 deg step drove T to 36 s and ran into the wall-time limit.
+        stretch = first_guess(np.linspace(0, 1, 41), new)[0] / \
+            first_guess(np.linspace(0, 1, 41), old)[0] if old > 0 else 1.0
+        return [(times[-1] * stretch, states, controls), (times[-1], states, controls)]
 
     def first_guess(nodes, angle_deg):
         # turn right towards the target's start (its bearing is -angle), then fly straight;
