@@ -18,7 +18,9 @@ the comparison is of the implementation, not of the formulation:
 - the planar dive: rudders held at trim, lateral states v p r y q1 q3 fixed at zero by
   equality constraints, and (as supercav does) no dynamics rows for those six states: with
   them fixed the rows are identically 0 = 0 and only make the constraint Jacobian rank
-  deficient (``lateral_defects=True`` keeps them, to see what a naive user would hit);
+  deficient (``lateral_defects=True`` keeps them, to see what a naive user would hit:
+  IPOPT stops at once with Not_Enough_Degrees_Of_Freedom, 1701 equality rows for 1454
+  unknowns);
 - IPOPT with the options of the maneuver file (tol 1e-8, mu_strategy adaptive,
   fixed_variable_treatment relax_bounds; the latter is inert here because Opti passes no
   fixed variables, everything is a constraint row).
@@ -154,16 +156,20 @@ def solve_depth(d, depth, guess, lateral_defects=False):
     opti.set_initial(y_s, y / d["ys"][:, None])
     opti.set_initial(u_s, u / d["us"][:, None])
     t1 = time.perf_counter()
-    sol = opti.solve_limited()  # no exception when IPOPT fails: report it instead
+    try:  # solve_limited: no exception at the iteration or time limit: report it instead
+        sol = opti.solve_limited()
+        value = sol.value
+    except RuntimeError:  # IPOPT refused or failed hard (e.g. Not_Enough_Degrees_Of_Freedom)
+        value = opti.debug.value
     t2 = time.perf_counter()
     stats = opti.stats()
     ipopt_time = sum(v for k, v in stats.items() if k.startswith("t_wall_"))  # callbacks only
-    t_sol = float(sol.value(t_s)) * d["t_scale"]
-    y_sol = np.array(sol.value(y_s)) * d["ys"][:, None]
-    u_sol = np.array(sol.value(u_s)) * d["us"][:, None]
+    t_sol = float(value(t_s)) * d["t_scale"]
+    y_sol = np.array(value(y_s)) * d["ys"][:, None]
+    u_sol = np.array(value(u_s)) * d["us"][:, None]
     fig = {"depth": depth, "status": stats.get("return_status"),
            "success": bool(stats.get("success")), "iterations": int(stats.get("iter_count", -1)),
-           "T": t_sol, "objective": float(sol.value(opti.f)),
+           "T": t_sol, "objective": float(value(opti.f)),
            "build_s": t1 - t0, "solve_s": t2 - t1, "eval_s": ipopt_time}
     return fig, (t_sol, y_sol, u_sol)
 

@@ -18,7 +18,12 @@ with the vehicle's own dynamics function (``VehicleModel(cfg).dynamics``, called
   and IPOPT options;
 - continuation the rockit way: ONE Ocp with the depth as a parameter, re-solved with
   ``set_value`` and ``set_initial`` from the previous solution (rockit/Opti keeps the solver),
-  not rebuilt per step.
+  not rebuilt per step. The state guess at the collocation points: the left node's value
+  from the trim (numeric matrix), the interpolated mid-point value (a function of ocp.t) on
+  the continuation steps; measured, the left-node guess made the warm steps take ~9x the
+  iterations (126 against 14 at 10 m) and the interpolated one made the first step from the
+  trim hit the iteration limit. rockit 0.6.7 needs a patch for the numeric matrix guess
+  (``_patch_rockit``).
 
 Run alone:  python benchmarks/baseline_rockit.py [--depths 5 10 20 30 40 50] [--json FILE]
 """

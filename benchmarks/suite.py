@@ -101,8 +101,10 @@ def _solver_loop(model, tr, mcfg, man, solver, nodes):
                 best = sol
         best.nlp.iterations, best.nlp.wall_time = its, wall
         best.starts = len(guesses)
+        solve_at.solutions[value] = best
         return best
 
+    solve_at.solutions = {}  # value -> best solution of the latest solve there
     return first, solve_at, log
 
 
@@ -145,9 +147,17 @@ def m_case(family, target, neighbour, replan=None):
                 shares=_shares(log[mark:]))
     out["continuation"] = cont
 
-    sol_n, _, reached_n = continuation(solve_at, neighbour, 0.0, c.first_step, c.step,
-                                       c.min_step)  # 3. warm start from the neighbour
+    # 3. warm start from the neighbour: reuse it if the continuation passed through it
+    # (turn, track: 80 deg), else continue from the trim to it (dive: 40 m)
+    sol_n = solve_at.solutions.get(neighbour)
+    if sol_n is not None and sol_n.success:
+        reached_n, out["neighbour_from"] = neighbour, "the target's continuation"
+    else:
+        sol_n, _, reached_n = continuation(solve_at, neighbour, 0.0, c.first_step, c.step,
+                                           c.min_step)
+        out["neighbour_from"] = "its own continuation from the trim"
     out["neighbour_T"] = float(sol_n.t_final)
+    out["neighbour_converged"] = bool(sol_n.success and abs(reached_n - neighbour) < 1e-9)
     mark = len(log)
     sol_w = solve_at(target, sol_n, neighbour)
     out["warm"] = _sol(sol_w)
@@ -315,8 +325,9 @@ def sec_sweeps(quick, tmp, names=None, workers=(1, 2)):
     names = names or (["dives"] if quick else SWEEPS)
     out = []
     for name in names:
-        row = {"sweep": name, "runs": {n: m_sweep(name, n, tmp) for n in workers}}
-        row["speedup"] = row["runs"][workers[0]]["wall_s"] / row["runs"][workers[-1]]["wall_s"]
+        runs = {str(n): m_sweep(name, n, tmp) for n in workers}  # keyed like in the JSON
+        row = {"sweep": name, "runs": runs, "workers": list(workers),
+               "speedup": runs[str(workers[0])]["wall_s"] / runs[str(workers[-1])]["wall_s"]}
         out.append(row)
     return out
 
@@ -361,7 +372,8 @@ def sec_baseline(kind, quick, family_cache):
 def verdict(value, target, better="lower"):
     if value is None:
         return "n/a"
-    return "PASS" if (value < target if better == "lower" else value >= target) else "MISS"
+    ok = {"lower": value < target, "at_most": value <= target, "higher": value >= target}
+    return "PASS" if ok[better] else "MISS"
 
 
 class Table:
@@ -375,7 +387,7 @@ class Table:
             self.rows.append((label, shown, "", ""))
             return
         v = verdict(value, target, better)
-        sign = "<" if better == "lower" else ">="
+        sign = {"lower": "<", "at_most": "<=", "higher": ">="}[better]
         self.rows.append((label, shown, f"{sign} {target:g}", v))
         if checks is not None:
             checks.append({"figure": f"{self.title}: {label}", "value": value,
@@ -411,6 +423,7 @@ def tabulate(results, checks):
             t.add(f"{label}: solve time, s", s["solve_s"],
                   target=0.2 if (key == "warm" and family == "dive") else None, checks=checks)
             t.add(f"{label}: eval share of solver time", s["shares"]["eval_share"], "{:.0%}")
+        t.add(f"neighbour {r['neighbour']:g} converged", str(r.get("neighbour_converged")))
         t.add("warm T - continuation T, s", r["warm"]["T_difference_vs_continuation"], "{:.2e}")
         if "replan" in r:
             s = r["replan"]
@@ -438,7 +451,9 @@ def tabulate(results, checks):
                 ratio = x["ms_per_iteration"] / base["ms_per_iteration"]
                 x["ratio_to_80"] = ratio
                 t.add(f"{n}: time/iteration ratio to 80", ratio, "{:.2f}",
-                      target=10.0 if n == 640 else None, checks=checks)
+                      target=10.0 if n == 640 else None, better="at_most", checks=checks)
+                its = x["iterations"] / max(1, base["iterations"])
+                t.add(f"{n}: iterations ratio to 80 (comparable if ~1)", its, "{:.1f}")
             t.add(f"{n}: peak RSS, MB", x["peak_rss_mb"], "{:.0f}")
         tables.append(t)
 
@@ -446,9 +461,8 @@ def tabulate(results, checks):
     if sw:
         t = Table("shipped sweeps via the CLI (wall time, s)")
         for row in sw:
-            r1, r2 = row["runs"][1], row["runs"][2]
-            t.add(f"{row['sweep']}: 1 worker (exit {r1['rc']})", r1["wall_s"], "{:.1f}")
-            t.add(f"{row['sweep']}: 2 workers (exit {r2['rc']})", r2["wall_s"], "{:.1f}")
+            for n, r in row["runs"].items():
+                t.add(f"{row['sweep']}: {n} worker(s) (exit {r['rc']})", r["wall_s"], "{:.1f}")
             t.add(f"{row['sweep']}: speed-up", row["speedup"], "{:.2f}", target=1.7,
                   better="higher", checks=checks)
         tables.append(t)
@@ -496,10 +510,23 @@ def tabulate(results, checks):
                   f"{a['T_supercav']:.6f} / {a['T_baseline']:.6f}")
             t.add(f"|T difference| at {a['depth']:g} m, s", abs(a["difference"]), "{:.1e}",
                   target=1e-4, checks=checks)
-            t.add(f"objective difference at {a['depth']:g} m", a["objective_difference"],
+            t.add(f"objective difference at {a['depth']:g} m", a.get("objective_difference"),
                   "{:.1e}")
         tables.append(t)
     return tables
+
+
+def report(results, meta):
+    """Print every table and the summary of the targets; returns the checks."""
+    checks = []
+    for t in tabulate(results, checks):
+        t.print()
+    print(f"\n== targets ({'QUICK settings: not the figures of record' if meta['quick'] else 'full'})")
+    for c in checks:
+        print(f"  {c['result']:4}  {c['figure']}: {c['value']:.3g} (target {c['target']})")
+    print(f"\ntotal {meta['total_s']:.0f} s; load average {meta['load_average_start'][0]:.1f} "
+          f"-> {meta['load_average_end'][0]:.1f} on {meta['cpus']} CPUs")
+    return checks
 
 
 # ============================================================================ main
@@ -514,7 +541,13 @@ def main():
                         help="reduced settings for a smoke test (a few minutes)")
     parser.add_argument("--only", help=f"comma-separated sections: {','.join(SECTIONS)}")
     parser.add_argument("--json", help="write every figure to this JSON file")
+    parser.add_argument("--tables", metavar="JSON",
+                        help="only print the tables of an earlier run's --json file")
     args = parser.parse_args()
+    if args.tables:
+        saved = json.loads(Path(args.tables).read_text())
+        report(saved["results"], saved["meta"])
+        return
     only = SECTIONS if not args.only else tuple(s.strip() for s in args.only.split(","))
     unknown = set(only) - set(SECTIONS)
     if unknown:
@@ -548,15 +581,7 @@ def main():
             print(f"[{time.strftime('%H:%M:%S')}] {sec} done in {now() - t0:.0f} s",
                   file=sys.stderr, flush=True)
     meta.update(total_s=now() - start, load_average_end=os.getloadavg())
-    checks = []
-    for t in tabulate(results, checks):
-        t.print()
-    print(f"\n== targets ({'QUICK settings: not the figures of record' if args.quick else 'full'})")
-    for c in checks:
-        val = c["value"]
-        print(f"  {c['result']:4}  {c['figure']}: {val:.3g} (target {c['target']})")
-    print(f"\ntotal {meta['total_s']:.0f} s; load average {meta['load_average_start'][0]:.1f} "
-          f"-> {meta['load_average_end'][0]:.1f} on {meta['cpus']} CPUs")
+    checks = report(results, meta)
     if args.json:
         Path(args.json).write_text(json.dumps({"meta": meta, "results": results,
                                                "checks": checks}, indent=2, default=float))
