@@ -422,7 +422,10 @@ def tabulate(results, checks):
             t.add(f"{label}: iterations", s["iterations"], "{:d}")
             t.add(f"{label}: solve time, s", s["solve_s"],
                   target=0.2 if (key == "warm" and family == "dive") else None, checks=checks)
-            t.add(f"{label}: eval share of solver time", s["shares"]["eval_share"], "{:.0%}")
+            sh = s["shares"]
+            t.add(f"{label}: solver time in evaluation / IPOPT itself",
+                  f"{sh['eval_share']:.0%} / {sh['linalg_other_share']:.0%}"
+                  if sh["eval_share"] is not None else None)
         t.add(f"neighbour {r['neighbour']:g} converged", str(r.get("neighbour_converged")))
         t.add("warm T - continuation T, s", r["warm"]["T_difference_vs_continuation"], "{:.2e}")
         if "replan" in r:
