@@ -14,7 +14,6 @@ import argparse
 import json
 import os
 import platform
-import shutil
 import statistics
 import subprocess
 import sys
@@ -45,25 +44,20 @@ def now():
 # ============================================================================ measurements
 # Each runs inside a child process and returns a JSON-serializable dict.
 
-def _setup(family):
+def _setup(family, intervals=None):
+    """Model, trim and the family's solver (api.FamilySolver, the production loop), optionally
+    on a uniform grid of ``intervals``; returns (FamilySolver, setup seconds)."""
     from supercav_cli import api
-    from supercav_cli.problem import maneuvers
 
     t0 = now()
     cfg, model = api.load_model()
     tr = api.trim(cfg, model)
     mcfg, src = api.load_maneuver(family)
-    man = maneuvers.BUILDERS[family](model, tr, mcfg, src)
-    return cfg, model, tr, mcfg, src, man, now() - t0
-
-
-def _build(man, mcfg, nodes):
-    from supercav_cli.solve.ocp_solver import OcpSolver
-
-    t0 = now()
-    solver = OcpSolver(man.ocp, nodes, mcfg.transcription, mcfg.solver.model_dump(),
-                       time_scale=mcfg.final_time.guess)
-    return solver, now() - t0
+    if intervals is not None:
+        mcfg = mcfg.model_copy(update={"grid": mcfg.grid.model_copy(
+            update={"intervals": intervals, "spacing": "uniform", "nodes": None})})
+    setup_s = now() - t0
+    return api.FamilySolver(model, tr, mcfg, src), setup_s
 
 
 def _shares(nlps):
@@ -77,35 +71,28 @@ def _shares(nlps):
             "ms_per_iteration": 1e3 * total / max(1, sum(r.iterations for r in nlps))}
 
 
-def _solver_loop(model, tr, mcfg, man, solver, nodes):
-    """solve_at(value, base, base_value) as run_family does it (every start of a step is
-    solved, the best converged optimum kept, their cost summed), recording every NLP."""
-    from supercav_cli.problem import maneuvers
-
-    first = maneuvers.trim_guess(model, tr, nodes, mcfg.final_time.guess)
+def _solver_loop(fs):
+    """fs.solve_at with every NLP recorded (all starts of a step) and the best solution of
+    each value kept."""
     log = []
+    solve = fs.solver.solve
+
+    def logged(*args, **kwargs):
+        sol = solve(*args, **kwargs)
+        log.append(sol.nlp)
+        return sol
+
+    fs.solver.solve = logged
 
     def solve_at(value, base, base_value):
-        man.set_parameter(value)
-        guesses = first if base is None else man.adapt_guess(
-            base.time, base.states, base.controls, base_value, value)
-        if not isinstance(guesses, list):
-            guesses = [guesses]
-        best, its, wall = None, 0, 0.0
-        for g in guesses:
-            sol = solver.solve(*g)
-            log.append(sol.nlp)
-            its, wall = its + sol.nlp.iterations, wall + sol.nlp.wall_time
-            if best is None or (sol.success and (not best.success
-                                                 or sol.nlp.objective < best.nlp.objective)):
-                best = sol
-        best.nlp.iterations, best.nlp.wall_time = its, wall
-        best.starts = len(guesses)
+        mark = len(log)
+        best = fs.solve_at(value, base, base_value)
+        best.starts = len(log) - mark
         solve_at.solutions[value] = best
         return best
 
     solve_at.solutions = {}  # value -> best solution of the latest solve there
-    return first, solve_at, log
+    return solve_at, log
 
 
 def _sol(sol):
@@ -115,22 +102,19 @@ def _sol(sol):
 
 
 def m_case(family, target, neighbour, replan=None):
-    """Build, solve from the trim guess at the target, along the shipped continuation, and warm
+    """Build, solve from the first guess at the target, along the shipped continuation, and warm
     from the neighbouring solution (and a small re-plan step); timing shares."""
-    from supercav_cli import api
     from supercav_cli.solve.continuation import continuation
 
-    cfg, model, tr, mcfg, src, man, setup_s = _setup(family)
-    nodes = api.grid_nodes(mcfg.grid)
-    solver, build_s = _build(man, mcfg, nodes)
-    first, solve_at, log = _solver_loop(model, tr, mcfg, man, solver, nodes)
+    fs, setup_s = _setup(family)
+    mcfg, solver = fs.mcfg, fs.solver
+    solve_at, log = _solver_loop(fs)
     out = {"family": family, "target": target, "neighbour": neighbour,
-           "intervals": len(nodes) - 1, "setup_s": setup_s, "build_s": build_s}
+           "intervals": len(fs.nodes) - 1, "setup_s": setup_s, "build_s": fs.build_time}
 
-    man.set_parameter(target)  # 1. straight from the trim guess
+    fs.maneuver.set_parameter(target)  # 1. straight from the first guess
     mark = len(log)
-    sol = solver.solve(*first)
-    log.append(sol.nlp)
+    sol = solver.solve(*fs.first_guess(target))
     out["direct"] = _sol(sol)
     out["direct"]["shares"] = _shares(log[mark:])
 
@@ -175,12 +159,9 @@ def m_grid_seed(path):
     """The 5 m dive on the shipped 80-interval grid, saved as the seed of the grid runs."""
     import numpy as np
 
-    from supercav_cli import api
 
-    cfg, model, tr, mcfg, src, man, _ = _setup("dive")
-    nodes = api.grid_nodes(mcfg.grid)
-    solver, _ = _build(man, mcfg, nodes)
-    first, solve_at, _ = _solver_loop(model, tr, mcfg, man, solver, nodes)
+    fs, _ = _setup("dive")
+    solve_at, _ = _solver_loop(fs)
     sol = solve_at(5.0, None, 0.0)
     np.savez(path, time=sol.time, states=sol.states, controls=sol.controls,
              t_final=sol.t_final)
@@ -193,12 +174,10 @@ def m_grid(intervals, seed):
     import numpy as np
 
     from supercav_cli import api
-    from supercav_cli.solve.transcription import uniform_grid
 
-    cfg, model, tr, mcfg, src, man, _ = _setup("dive")
-    nodes = uniform_grid(intervals)
-    solver, build_s = _build(man, mcfg, nodes)
-    _, solve_at, log = _solver_loop(model, tr, mcfg, man, solver, nodes)
+    fs, _ = _setup("dive", intervals)
+    nodes, build_s = fs.nodes, fs.build_time
+    solve_at, log = _solver_loop(fs)
     z = np.load(seed)
     seed_sol = type("Seed", (), {"time": z["time"], "states": z["states"],
                                  "controls": z["controls"], "t_final": float(z["t_final"])})()
@@ -413,7 +392,7 @@ def tabulate(results, checks):
             continue
         t.add("model load + trim, s", r["setup_s"])
         t.add("NLP build (OcpSolver), s", r["build_s"])
-        for key, label in (("direct", "from trim guess"), ("continuation", "continuation"),
+        for key, label in (("direct", "from first guess"), ("continuation", "continuation"),
                            ("warm", f"warm from {r['neighbour']:g}")):
             s = r[key]
             extra = f" {s['steps']}" if key == "continuation" else ""

@@ -178,37 +178,44 @@ def resample(solution, nodes):
 EXTRA_START_MAX_ITER = 60
 
 
-def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None, seed=None,
-               on_run=None):
-    """Solve the family for each value in turn (the paper's continuation): one NLP build, the
-    trim as the first guess, each solution seeding the next value. Returns a ManeuverRun per
-    value; stops at the first value that does not converge (raising ManeuverNotConverged with
-    the runs so far in ``exc.runs``). ``seed = (value, solution)`` starts the continuation from
-    a known solution (any grid) instead of the trim."""
-    start = time.perf_counter()
-    tr = trim_result or trim(cfg, model)
-    man = maneuvers.BUILDERS[mcfg.family](model, tr, mcfg, source)
-    nodes = grid_nodes(mcfg.grid)
-    built = time.perf_counter()
-    compiler = default_compiler(mcfg.compiled_code.enabled, mcfg.compiled_code.flags)
-    solver = OcpSolver(man.ocp, nodes, mcfg.transcription, mcfg.solver.model_dump(),
-                       time_scale=mcfg.final_time.guess, compiler=compiler)
-    build_time = time.perf_counter() - built
-    first_guess = maneuvers.trim_guess(model, tr, nodes, mcfg.final_time.guess)
-    simulator = Simulator(model.dynamics, mcfg.verification.tol)  # one integrator per family
+class FamilySolver:
+    """One maneuver family on one grid: the NLP built once, then ``solve_at`` (the step of the
+    paper's continuation) re-solves it for any parameter value from a neighbouring solution,
+    or from the family's kinematic first guess when there is none yet."""
 
-    def solve_at(value, base, base_value):
+    def __init__(self, model, trim_result, mcfg, source):
+        self.model, self.trim, self.mcfg = model, trim_result, mcfg
+        self.maneuver = maneuvers.BUILDERS[mcfg.family](model, trim_result, mcfg, source)
+        self.nodes = grid_nodes(mcfg.grid)
+        built = time.perf_counter()
+        compiler = default_compiler(mcfg.compiled_code.enabled, mcfg.compiled_code.flags)
+        self.solver = OcpSolver(self.maneuver.ocp, self.nodes, mcfg.transcription,
+                                mcfg.solver.model_dump(), time_scale=mcfg.final_time.guess,
+                                compiler=compiler)
+        self.build_time = time.perf_counter() - built
+
+    def first_guess(self, value):
+        man = self.maneuver
+        if man.first_guess is not None:
+            return man.first_guess(self.nodes, value)
+        return maneuvers.trim_guess(self.model, self.trim, self.nodes,
+                                    self.mcfg.final_time.guess)
+
+    def solve_at(self, value, base, base_value):
+        """The best converged optimum over the starts adapted from ``base`` (a solution at
+        ``base_value``; None: the first guess). Its iterations and wall time are those of all
+        starts."""
+        man = self.maneuver
         man.set_parameter(value)
         if base is None:
-            guesses = first_guess if man.first_guess is None else man.first_guess(nodes, value)
+            guesses = self.first_guess(value)
         else:
-            guesses = man.adapt_guess(
-                base.time, base.states, base.controls, base_value, value)
+            guesses = man.adapt_guess(base.time, base.states, base.controls, base_value, value)
         if not isinstance(guesses, list):
             guesses = [guesses]
         best, spent = None, (0, 0.0)
         for k, guess in enumerate(guesses):
-            sol = solver.solve(*guess, max_iter=None if k == 0 else EXTRA_START_MAX_ITER)
+            sol = self.solver.solve(*guess, max_iter=None if k == 0 else EXTRA_START_MAX_ITER)
             spent = (spent[0] + sol.nlp.iterations, spent[1] + sol.nlp.wall_time)
             better = sol.success and (best is None or not best.success
                                       or sol.nlp.objective < best.nlp.objective)
@@ -216,6 +223,22 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
                 best = sol
         best.nlp.iterations, best.nlp.wall_time = spent  # the cost of all starts
         return best
+
+
+def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None, seed=None,
+               on_run=None):
+    """Solve the family for each value in turn (the paper's continuation): one NLP build, a
+    kinematic first guess, each solution seeding the next value. Returns a ManeuverRun per
+    value; stops at the first value that does not converge (raising ManeuverNotConverged with
+    the runs so far in ``exc.runs``). ``seed = (value, solution)`` starts the continuation from
+    a known solution (any grid) instead of the first guess."""
+    start = time.perf_counter()
+    tr = trim_result or trim(cfg, model)
+    family = FamilySolver(model, tr, mcfg, source)
+    man, solver, nodes, build_time = family.maneuver, family.solver, family.nodes, \
+        family.build_time
+    solve_at = family.solve_at
+    simulator = Simulator(model.dynamics, mcfg.verification.tol)  # one integrator per family
 
     c = mcfg.continuation
     runs, base, base_value = [], None, 0.0

@@ -225,7 +225,7 @@ class TranscribedProblem:
     def bounds(self):
         """lbx, ubx, lbg, ubg from the problem's current numeric data."""
         ocp, lay = self.ocp, self.layout
-        n, ny, nu = lay.n, lay.ny, lay.nu
+        n = lay.n
         ylo = np.tile(ocp.state_lower[:, None], (1, n + 1))
         yhi = np.tile(ocp.state_upper[:, None], (1, n + 1))
         ylo[:, 0], yhi[:, 0] = np.maximum(ylo[:, 0], ocp.initial_lower), np.minimum(
