@@ -16,7 +16,6 @@ import copy
 import math
 import re
 from collections import Counter
-from pathlib import Path
 
 import pytest
 import yaml

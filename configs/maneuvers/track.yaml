@@ -26,7 +26,10 @@ track:
   distance: 1000.0       # --distance, m
   target_speed: 12.0     # --target-speed, m/s
   target_radius: 2.0     # --target-radius, m
-continuation: {first_step: 10.0, step: 10.0, min_step: 0.5}
+# First step from the kinematic first guess, then 30 deg steps (a failed step is halved). Measured:
+# the 100..180 deg turns and the 10..180 deg intercepts reach the same optima as with 10 deg
+# steps, with 2-3x fewer solves.
+continuation: {first_step: 10.0, step: 30.0, min_step: 0.5}
 solver: {tol: 1.0e-8, max_iter: 1000, max_wall_time: 300.0, print_level: 0, mu_strategy: adaptive,
          mumps_pivtol: 1.0e-8}  # 1e-6 (IPOPT default): delayed pivots, 28 s instead of 0.8 s (measured)
 verification: {tol: 1.0e-9}

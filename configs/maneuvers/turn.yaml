@@ -23,7 +23,10 @@ no_contact: {enabled: true, kind: clearance, margin: 0.01}
 turn:
   heading_deg: 90.0      # --heading
   horizontal: false      # the optimal turns are 3-D (paper Fig. 13)
-continuation: {first_step: 10.0, step: 10.0, min_step: 0.5}
+# First step from the kinematic first guess, then 30 deg steps (a failed step is halved). Measured:
+# the 100..180 deg turns and the 10..180 deg intercepts reach the same optima as with 10 deg
+# steps, with 2-3x fewer solves.
+continuation: {first_step: 10.0, step: 30.0, min_step: 0.5}
 solver: {tol: 1.0e-8, max_iter: 1000, max_wall_time: 300.0, print_level: 0, mu_strategy: adaptive,
          mumps_pivtol: 1.0e-8}  # 1e-6 (IPOPT default): delayed pivots, 28 s instead of 0.8 s (measured)
 verification: {tol: 1.0e-9}
