@@ -222,7 +222,7 @@ def test_cli_unachievable_dive_keeps_converged_file(tmp_path):
     assert good.returncode == 0, good.stderr
     before = digest(tmp_path / "d.h5")
     # 50 m in at most 0.3 s is beyond what the actuators allow
-    bad = write_maneuver(tmp_path, "fast.yaml", **{"final_time.max": 0.3,
+    bad = write_maneuver(tmp_path, "fast.yaml", **{"final_time.max": 0.3, "final_time.guess": 0.3,
                                                    "solver.max_iter": 40,
                                                    "continuation.min_step": 5.0})
     res = run_cli(["dive", "--depth", "50", "--nodes", "20", "-m", str(bad), "-o", "d.h5",
