@@ -394,22 +394,29 @@ class StoredRun:
     version: str
 
 
-def load_stored_run(path):
-    """The stored, fully resolved configs of a trim or maneuver file (not the paths named in
-    its command line, which may have moved). ConfigError for anything else."""
+def open_result(path):
+    """An HDF5 file opened for reading; ConfigError (exit 2) when it is missing or is not
+    HDF5."""
     import h5py
 
-    from supercav_cli.config.loader import (ConfigError, maneuver_config_from_yaml,
-                                            model_config_from_yaml)
+    from supercav_cli.config.loader import ConfigError
 
-    path = Path(path)
     try:
-        h5 = h5py.File(path, "r")
+        return h5py.File(path, "r")
     except FileNotFoundError:
         raise ConfigError(f"{path}: file not found") from None
     except OSError:
         raise ConfigError(f"{path}: not a readable HDF5 file") from None
-    with h5:
+
+
+def load_stored_run(path):
+    """The stored, fully resolved configs of a trim or maneuver file (not the paths named in
+    its command line, which may have moved). ConfigError for anything else."""
+    from supercav_cli.config.loader import (ConfigError, maneuver_config_from_yaml,
+                                            model_config_from_yaml)
+
+    path = Path(path)
+    with open_result(path) as h5:
         attrs = dict(h5.attrs)
     kind = str(attrs.get("kind", ""))
     if "config" not in attrs or kind not in ("trim", "dive", "turn", "track", "sweep"):
@@ -432,18 +439,10 @@ def load_stored_run(path):
 
 def verify_file(path, tol=1e-9):
     """Re-integrate a stored maneuver with its stored config; returns the figures."""
-    import h5py
-
     from supercav_cli.config.loader import ConfigError, model_config_from_yaml
 
     path = Path(path)
-    try:
-        h5 = h5py.File(path, "r")
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: file not found") from None
-    except OSError:
-        raise ConfigError(f"{path}: not a readable HDF5 file") from None
-    with h5:
+    with open_result(path) as h5:
         if "config" not in h5.attrs or "states" not in h5:
             raise ConfigError(f"{path}: not a supercav result file (no config or states)")
         cfg = model_config_from_yaml(h5.attrs["config"], f"{path}[config]")

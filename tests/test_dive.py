@@ -3,20 +3,17 @@ re-simulation, grid refinement, and failure handling.
 
 The families are solved once per module with the library API (one NLP build per family)."""
 
-import hashlib
 import json
 import math
-import subprocess
-import sys
 
 import h5py
 import numpy as np
 import pytest
-import yaml
 
 from supercav_cli import api
-from supercav_cli.config.loader import package_config
 from supercav_cli.model.vehicle import trajectory_outputs
+
+from cli_helpers import digest, maneuver_file, run_cli
 
 DEPTHS = [5.0, 10.0, 20.0, 30.0, 40.0, 50.0]
 T_MAX = 33000.0
@@ -172,26 +169,6 @@ def test_verification_error_shrinks_with_grid(setup, free_dives):
 
 
 # ----------------------------------------------------------------------------- CLI
-def run_cli(args, cwd):
-    return subprocess.run([sys.executable, "-m", "supercav_cli", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=600)
-
-
-def digest(path):
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
-def write_maneuver(tmp_path, name, **changes):
-    data = yaml.safe_load(package_config("maneuvers/dive.yaml").read_text())
-    for dotted, value in changes.items():
-        node = data
-        keys = dotted.split(".")
-        for k in keys[:-1]:
-            node = node[k]
-        node[keys[-1]] = value
-    path = tmp_path / name
-    path.write_text(yaml.safe_dump(data))
-    return path
 
 
 def test_cli_dive_writes_contract_and_json_summary(tmp_path):
@@ -222,7 +199,7 @@ def test_cli_unachievable_dive_keeps_converged_file(tmp_path):
     assert good.returncode == 0, good.stderr
     before = digest(tmp_path / "d.h5")
     # 50 m in at most 0.3 s is beyond what the actuators allow
-    bad = write_maneuver(tmp_path, "fast.yaml", **{"final_time.max": 0.3, "final_time.guess": 0.3,
+    bad = maneuver_file(tmp_path, "fast.yaml", **{"final_time.max": 0.3, "final_time.guess": 0.3,
                                                    "solver.max_iter": 40,
                                                    "continuation.min_step": 5.0})
     res = run_cli(["dive", "--depth", "50", "--nodes", "20", "-m", str(bad), "-o", "d.h5",
@@ -243,7 +220,7 @@ def test_cli_unachievable_dive_keeps_converged_file(tmp_path):
     ({"actuators.thrust.min": 20000.0}, "actuators.thrust"),
 ])
 def test_cli_contradictory_bounds_fail_cleanly(tmp_path, changes, expected):
-    path = write_maneuver(tmp_path, "bad.yaml", **changes)
+    path = maneuver_file(tmp_path, "bad.yaml", **changes)
     res = run_cli(["dive", "--nodes", "20", "-m", str(path), "-o", "x.h5"], tmp_path)
     assert res.returncode == 2, res.stderr
     line = res.stderr.strip()

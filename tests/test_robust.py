@@ -6,10 +6,7 @@ Deliberately failing problems: a 3-iteration IPOPT budget (maneuver file `solver
 failure a model extension with a square root of a negative number produces).
 """
 
-import hashlib
 import json
-import subprocess
-import sys
 
 import casadi as ca
 import h5py
@@ -18,30 +15,9 @@ import pytest
 import yaml
 
 from supercav_cli import api
-from supercav_cli.config.loader import package_config
 from supercav_cli.solve import diagnostics
 
-
-def run_cli(args, cwd):
-    return subprocess.run([sys.executable, "-m", "supercav_cli", *map(str, args)], cwd=cwd,
-                          capture_output=True, text=True, timeout=300)
-
-
-def digest(path):
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
-def maneuver_file(tmp_path, name, **changes):
-    data = yaml.safe_load(package_config("maneuvers/dive.yaml").read_text())
-    for dotted, value in changes.items():
-        node = data
-        keys = dotted.split(".")
-        for k in keys[:-1]:
-            node = node[k]
-        node[keys[-1]] = value
-    path = tmp_path / name
-    path.write_text(yaml.safe_dump(data))
-    return path
+from cli_helpers import digest, maneuver_file, run_cli
 
 
 def one_error_line(stderr):

@@ -1,0 +1,32 @@
+"""Helpers shared by the tests that run the real command line in a subprocess."""
+
+import hashlib
+import subprocess
+import sys
+
+import yaml
+
+from supercav_cli.config.loader import package_config
+
+
+def run_cli(args, cwd, timeout=600):
+    return subprocess.run([sys.executable, "-m", "supercav_cli", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def digest(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def maneuver_file(tmp_path, name, family="dive", **changes):
+    """The shipped maneuver file with dotted-path changes, written to tmp_path/name."""
+    data = yaml.safe_load(package_config(f"maneuvers/{family}.yaml").read_text())
+    for dotted, value in changes.items():
+        node = data
+        keys = dotted.split(".")
+        for k in keys[:-1]:
+            node = node[k]
+        node[keys[-1]] = value
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data))
+    return path
