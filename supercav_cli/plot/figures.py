@@ -1,0 +1,410 @@
+"""Figures of maneuver results: pure functions from reader dicts to matplotlib Figures.
+
+No pyplot and no global state: every figure is a ``matplotlib.figure.Figure`` with its own
+Agg canvas, so the module works without a display and the figures can be inspected (tests
+read the plotted data back with ``Line2D.get_xdata/get_ydata``).
+
+Every function takes a list of maneuver dicts (``readers.read_maneuver_group``), one for a
+single maneuver and several for a family, overlaid. Lines are tagged with a ``gid``:
+``"<case name>:<quantity>"`` for data, ``"bound:<control>:min|max"`` for actuator bounds,
+``"critical:alpha_p"`` for the contact angle, ``"target:<case name>"`` for a target path.
+
+Conventions of the plots (the stored states have e3 up): depth is plotted positive down
+(axis inverted so that deeper is lower), thrust in kN, angles in deg, rates in deg/s.
+"""
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+import mpl_toolkits.mplot3d  # noqa: F401  (registers the 3-D projection)
+
+PARAMETER_LABEL = {"depth": "dive depth [m]", "heading": "heading change [deg]",
+                   "angle": "initial relative heading [deg]", "alpha": "rate weight alpha [-]"}
+FAMILY_TITLE = {"dive": "dive", "turn": "turn", "track": "target intercept"}
+LEGEND_MAX = 8  # more cases than this: a colour bar instead of a legend
+
+
+def new_figure(width=10.0, height=6.0):
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def case_label(case):
+    p, v = case.get("parameter"), case.get("value")
+    if p == "alpha":
+        return f"alpha = {v:g}"
+    unit = {"depth": " m", "heading": " deg", "angle": " deg"}.get(p, "")
+    return f"{v:g}{unit}" + ("" if case.get("converged", True) else " (not converged)")
+
+
+def _title(cases, what):
+    fam = FAMILY_TITLE.get(cases[0].get("family"), cases[0].get("family") or "maneuver")
+    if len(cases) == 1:
+        return f"{what}: {fam} {case_label(cases[0])}"
+    return f"{what}: family of {len(cases)} {fam}s"
+
+
+def _colors(cases):
+    if len(cases) == 1:
+        return ["C0"], None
+    values = np.array([c["value"] for c in cases], float)
+    lo, hi = np.nanmin(values), np.nanmax(values)
+    if cases[0].get("parameter") == "alpha" and lo > 0:
+        from matplotlib.colors import LogNorm
+
+        norm = LogNorm(lo, hi if hi > lo else lo * 10)
+    else:
+        norm = Normalize(lo, hi if hi > lo else lo + 1)
+    from matplotlib import colormaps
+
+    cmap = colormaps["viridis"]
+    # stop short of viridis' pale yellow end, which is hard to see on white
+    colors = [cmap(0.9 * norm(v)) for v in values]
+    return colors, (norm, cmap)
+
+
+def _case_key(case):
+    return case.get("name") or "case"
+
+
+def _key(cases, fig, axes):
+    """A legend (few cases) or a colour bar (many) for the overlaid cases."""
+    colors, scale = _colors(cases)
+    if len(cases) == 1:
+        return
+    if len(cases) <= LEGEND_MAX:
+        handles = [Line2D([], [], color=c, lw=2) for c in colors]
+        fig.legend(handles, [case_label(c) for c in cases], loc="outside right upper",
+                   title=PARAMETER_LABEL.get(cases[0]["parameter"], ""), fontsize="small")
+    else:
+        norm, cmap = scale
+        from matplotlib.colors import ListedColormap
+
+        shown = ListedColormap(cmap(np.linspace(0, 0.9, 256)))
+        sm = ScalarMappable(norm=norm, cmap=shown)
+        fig.colorbar(sm, ax=list(np.ravel(axes)), label=PARAMETER_LABEL.get(
+            cases[0]["parameter"], ""), shrink=0.8)
+
+
+def _bound_lines(ax, lo, hi, scale, name):
+    for value, side in ((lo, "min"), (hi, "max")):
+        if value is not None and np.isfinite(value):
+            line = ax.axhline(value * scale, color="0.35", ls="--", lw=1.0)
+            line.set_gid(f"bound:{name}:{side}")
+
+
+# ---------------------------------------------------------------------------- trajectory
+
+def figure_trajectory(cases):
+    """Dives: depth (positive down) vs horizontal distance, as paper Fig. 7 and 11.
+    Turns and intercepts: 3-D path (depth down) and plan view, with the target path of an
+    intercept (paper Fig. 12 and 16)."""
+    colors, _ = _colors(cases)
+    family = cases[0].get("family")
+    if family == "dive":
+        fig = new_figure(10, 5)
+        ax = fig.add_subplot()
+        for c, col in zip(cases, colors):
+            s = c["states"]
+            line, = ax.plot(s["x"], -s["z"], color=col, lw=1.8)
+            line.set_gid(f"{_case_key(c)}:depth")
+        ax.set_xlabel("horizontal distance x [m]")
+        ax.set_ylabel("depth [m] (positive down)")
+        ax.invert_yaxis()
+        ax.grid(True, alpha=0.3)
+        fig.suptitle(_title(cases, "Trajectory"))
+        _key(cases, fig, [ax])
+        return fig
+    fig = new_figure(13, 6)
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    ax2 = fig.add_subplot(1, 2, 2)
+    for c, col in zip(cases, colors):
+        s, o = c["states"], c["outputs"]
+        line, = ax3.plot(s["x"], s["y"], -s["z"], color=col, lw=1.6)
+        line.set_gid(f"{_case_key(c)}:path3d")
+        line, = ax2.plot(s["x"], s["y"], color=col, lw=1.6)
+        line.set_gid(f"{_case_key(c)}:plan")
+        if "target_x" in o:
+            tx, ty, tz = o["target_x"], o["target_y"], o["target_z"]
+            line, = ax3.plot(tx, ty, -tz, color=col, lw=1.2, ls="--")
+            line.set_gid(f"target:{_case_key(c)}")
+            line, = ax2.plot(tx, ty, color=col, lw=1.2, ls="--")
+            line.set_gid(f"target:{_case_key(c)}")
+            ax2.plot(tx[-1], ty[-1], "o", color=col, ms=5, mfc="none")
+    ax3.plot([0], [0], [0], "k^", ms=6)
+    ax2.plot([0], [0], "k^", ms=6, label="start")
+    ax3.set_xlabel("x [m]")
+    ax3.set_ylabel("y [m]")
+    ax3.set_zlabel("depth [m]")
+    ax3.invert_zaxis()  # depth positive down: deeper is lower
+    ax3.set_title("3-D path (depth positive down, axes not to scale)", fontsize="medium")
+    ax2.set_xlabel("x [m]")
+    ax2.set_ylabel("y [m]")
+    ax2.set_aspect("equal", adjustable="datalim")
+    ax2.grid(True, alpha=0.3)
+    handles = [Line2D([], [], color="k", marker="^", ls="none")]
+    labels = ["start"]
+    if family == "track":
+        handles += [Line2D([], [], color="0.3", lw=1.6),
+                    Line2D([], [], color="0.3", lw=1.2, ls="--"),
+                    Line2D([], [], color="0.3", marker="o", mfc="none", ls="none")]
+        labels += ["vehicle", "target path", "target at T"]
+    ax2.legend(handles, labels, loc="best", fontsize="small")
+    ax2.set_title("plan view", fontsize="medium")
+    fig.suptitle(_title(cases, "Trajectory"))
+    _key(cases, fig, [ax3, ax2])
+    return fig
+
+
+# ---------------------------------------------------------------------------- controls
+
+def _control_scale(name):
+    return (1e-3, "kN") if name == "thrust" else (np.degrees(1.0), "deg")
+
+
+def control_order(case):
+    """Thrust, cavitator, then the fin channels in the vehicle's actuator order."""
+    names = list(case["controls"])
+    known = [n for n in case["bounds"] if n in names]
+    return known + [n for n in names if n not in known]
+
+
+def figure_controls(cases):
+    """Control histories (piecewise constant, as solved) with the actuator bounds dashed
+    (paper Fig. 9, 18, 19)."""
+    names = control_order(cases[0])
+    ncol = 2 if len(names) > 1 else 1
+    nrow = int(np.ceil(len(names) / ncol))
+    fig = new_figure(12, 2.6 * nrow + 0.8)
+    axes = fig.subplots(nrow, ncol, squeeze=False, sharex=True)
+    colors, _ = _colors(cases)
+    for k, name in enumerate(names):
+        ax = axes.flat[k]
+        scale, unit = _control_scale(name)
+        for c, col in zip(cases, colors):
+            u = c["controls"][name]
+            y = np.append(u, u[-1]) * scale  # value i holds on [t_i, t_i+1)
+            line, = ax.plot(c["time"], y, color=col, lw=1.5, drawstyle="steps-post")
+            line.set_gid(f"{_case_key(c)}:{name}")
+        lo, hi = cases[0]["bounds"].get(name, (None, None))
+        _bound_lines(ax, lo, hi, scale, name)
+        fixed = "" if name not in cases[0]["fixed"] else " (held fixed)"
+        ax.set_ylabel(f"{name} [{unit}]")
+        ax.set_title(name.replace("_", " ") + fixed, fontsize="medium")
+        ax.grid(True, alpha=0.3)
+    for k in range(len(names), nrow * ncol):
+        axes.flat[k].set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    if len(names) % ncol:
+        axes.flat[len(names) - 1].xaxis.set_tick_params(labelbottom=True)
+        axes.flat[len(names) - 1].set_xlabel("time [s]")
+    fig.suptitle(_title(cases, "Controls") + "  (dashed: actuator bounds)")
+    _key(cases, fig, axes)
+    return fig
+
+
+# ---------------------------------------------------------------------------- states
+
+def figure_velocities(cases):
+    """Body velocity components and angular rates (paper Fig. 10)."""
+    fig = new_figure(13, 6.5)
+    axes = fig.subplots(2, 3, sharex=True)
+    colors, _ = _colors(cases)
+    spec = [("u", "u (b1, forward) [m/s]", 1.0), ("v", "v (b2, lateral) [m/s]", 1.0),
+            ("w", "w (b3, up) [m/s]", 1.0), ("p", "roll rate p [deg/s]", np.degrees(1.0)),
+            ("q", "pitch rate q [deg/s]", np.degrees(1.0)),
+            ("r", "yaw rate r [deg/s]", np.degrees(1.0))]
+    for ax, (name, label, scale) in zip(axes.flat, spec):
+        for c, col in zip(cases, colors):
+            line, = ax.plot(c["time"], c["states"][name] * scale, color=col, lw=1.5)
+            line.set_gid(f"{_case_key(c)}:{name}")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle(_title(cases, "Body velocities and rates"))
+    _key(cases, fig, axes)
+    return fig
+
+
+def figure_euler(cases):
+    """3-2-1 Euler angles from the quaternion (paper Fig. 13), and the depth."""
+    fig = new_figure(12, 6.5)
+    axes = fig.subplots(2, 2, sharex=True)
+    colors, _ = _colors(cases)
+    spec = [("psi", "heading psi [deg]"), ("theta", "pitch theta [deg] (+ = nose down)"),
+            ("phi", "roll phi [deg]")]
+    for ax, (name, label) in zip(axes.flat, spec):
+        for c, col in zip(cases, colors):
+            y = c["outputs"][name]
+            if name == "psi":
+                y = np.unwrap(y)
+            line, = ax.plot(c["time"], np.degrees(y), color=col, lw=1.5)
+            line.set_gid(f"{_case_key(c)}:{name}")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    ax = axes.flat[3]
+    for c, col in zip(cases, colors):
+        line, = ax.plot(c["time"], c["outputs"]["depth"], color=col, lw=1.5)
+        line.set_gid(f"{_case_key(c)}:depth")
+    ax.set_ylabel("depth [m] (positive down)")
+    ax.invert_yaxis()
+    ax.grid(True, alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle(_title(cases, "Euler angles (3-2-1) and depth"))
+    _key(cases, fig, axes)
+    return fig
+
+
+def figure_alpha_p(cases):
+    """Angle alpha_p between body and cavity axes with its critical (contact) value (paper
+    Fig. 14, 20), and the transom immersion h_p (> 0 is contact with the cavity wall)."""
+    fig = new_figure(11, 6.5)
+    ax, ax2 = fig.subplots(2, 1, sharex=True)
+    colors, _ = _colors(cases)
+    for c, col in zip(cases, colors):
+        line, = ax.plot(c["time"], np.degrees(np.abs(c["outputs"]["alpha_p"])), color=col,
+                        lw=1.5)
+        line.set_gid(f"{_case_key(c)}:alpha_p")
+        line, = ax2.plot(c["time"], c["outputs"]["h_p"] * 1e3, color=col, lw=1.5)
+        line.set_gid(f"{_case_key(c)}:h_p")
+    crit = float(np.degrees(cases[0]["outputs"]["alpha_p_critical"][0]))
+    line = ax.axhline(crit, color="k", ls=":", lw=1.5)
+    line.set_gid("critical:alpha_p")
+    ax.annotate(f"critical alpha_p = {crit:.2f} deg (afterbody touches the cavity)",
+                xy=(0.01, crit), xycoords=("axes fraction", "data"), xytext=(0, 4),
+                textcoords="offset points", fontsize="small")
+    ax.set_ylim(0, max(crit * 1.25, ax.get_ylim()[1]))
+    ax.set_ylabel("|alpha_p| [deg]")
+    ax.grid(True, alpha=0.3)
+    line = ax2.axhline(0.0, color="k", ls=":", lw=1.5)
+    line.set_gid("critical:h_p")
+    ax2.set_ylabel("transom immersion h_p [mm]\n(> 0: contact)")
+    ax2.set_xlabel("time [s]")
+    ax2.grid(True, alpha=0.3)
+    fig.suptitle(_title(cases, "Vehicle-cavity angle alpha_p"))
+    _key(cases, fig, [ax, ax2])
+    return fig
+
+
+def figure_immersions(cases):
+    """Non-dimensional wetted span of each fin (0: inside the cavity, 1: fully wetted)."""
+    names = [n for n in cases[0]["outputs"] if n.startswith("immersion_")]
+    ncol = 2 if len(names) > 1 else 1
+    nrow = max(1, int(np.ceil(len(names) / ncol)))
+    fig = new_figure(12, 2.6 * nrow + 0.8)
+    axes = fig.subplots(nrow, ncol, squeeze=False, sharex=True, sharey=True)
+    colors, _ = _colors(cases)
+    for k, name in enumerate(names):
+        ax = axes.flat[k]
+        for c, col in zip(cases, colors):
+            line, = ax.plot(c["time"], c["outputs"][name], color=col, lw=1.5)
+            line.set_gid(f"{_case_key(c)}:{name}")
+        ax.set_title(name.replace("immersion_", "").replace("_", " "), fontsize="medium")
+        ax.set_ylabel("immersion [-]")
+        ax.grid(True, alpha=0.3)
+    for k in range(len(names), nrow * ncol):
+        axes.flat[k].set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle(_title(cases, "Fin immersion (wetted span / span)"))
+    _key(cases, fig, axes)
+    return fig
+
+
+# ---------------------------------------------------------------------------- families
+
+def _summary_columns(sweep):
+    """Per case (file order): value, converged, duration, solve time, position error."""
+    s = sweep.get("summary") or {}
+    if s:
+        return (np.asarray(s["value"]), np.asarray(s["converged"]) > 0.5,
+                np.asarray(s["duration_s"]), np.asarray(s["solve_time_s"]),
+                np.asarray(s["max_position_error_m"]))
+    cases = sweep["cases"]
+    return (np.array([c["value"] for c in cases]), np.array([c["converged"] for c in cases]),
+            np.array([c["solver"].get("final_time", np.nan) for c in cases]),
+            np.array([(c["summary"] or {}).get("solve_time_s", np.nan) for c in cases]),
+            np.array([c["verification"].get("max_position_error", np.nan) for c in cases]))
+
+
+def figure_family_summary(sweep):
+    """Duration, solve time and verification error across a family (paper Fig. 17)."""
+    value, ok, duration, solve, err = _summary_columns(sweep)
+    order = np.argsort(value)
+    value, ok, duration, solve, err = (a[order] for a in (value, ok, duration, solve, err))
+    fig = new_figure(13, 4.5)
+    axes = fig.subplots(1, 3)
+    xlabel = PARAMETER_LABEL.get(sweep["parameter"], sweep["parameter"])
+    ax = axes[0]
+    line, = ax.plot(value, duration, "o-", color="C0", label="converged")
+    line.set_gid("summary:duration")
+    if np.any(~ok):
+        ax.plot(value[~ok], duration[~ok], "x", color="C3", ms=10, mew=2, label="not converged")
+        ax.legend(fontsize="small")
+    ax.set_ylabel("maneuver duration T [s]")
+    ax = axes[1]
+    line, = ax.plot(value, solve, "s-", color="C1")
+    line.set_gid("summary:solve_time")
+    ax.set_ylabel("solve time (all continuation steps) [s]")
+    ax = axes[2]
+    line, = ax.plot(value, err, "d-", color="C2")
+    line.set_gid("summary:position_error")
+    if np.all(err[np.isfinite(err)] > 0) and np.any(np.isfinite(err)):
+        ax.set_yscale("log")
+    ax.set_ylabel("re-simulation position error [m]")
+    for ax in axes:
+        ax.set_xlabel(xlabel)
+        ax.grid(True, alpha=0.3)
+        if sweep["parameter"] == "alpha":
+            ax.set_xscale("log")
+    fam = FAMILY_TITLE.get(sweep["family"], sweep["family"])
+    fig.suptitle(f"Family summary: {sweep['name']} ({len(value)} {fam}s)")
+    return fig
+
+
+def figure_duration_comparison(families):
+    """Duration vs parameter of several families on one axes, e.g. free vs fixed thrust
+    dives (paper Fig. 8). ``families``: list of (label, sweep dict)."""
+    fig = new_figure(8, 5)
+    ax = fig.add_subplot()
+    for k, (label, sweep) in enumerate(families):
+        value, ok, duration, _, _ = _summary_columns(sweep)
+        order = np.argsort(value)
+        line, = ax.plot(value[order], duration[order], "os^dv"[k % 5] + "-", color=f"C{k}",
+                        label=label)
+        line.set_gid(f"duration:{label}")
+        if np.any(~ok):
+            ax.plot(value[~ok], duration[~ok], "x", color="C3", ms=10, mew=2)
+    ax.set_xlabel(PARAMETER_LABEL.get(families[0][1]["parameter"], ""))
+    ax.set_ylabel("maneuver duration T [s]")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.suptitle("Maneuver durations")
+    return fig
+
+
+MANEUVER_FIGURES = {
+    "trajectory": figure_trajectory,
+    "controls": figure_controls,
+    "velocities": figure_velocities,
+    "euler": figure_euler,
+    "alpha_p": figure_alpha_p,
+    "immersions": figure_immersions,
+}
+
+
+def figures_for(data):
+    """{figure name: Figure} for a maneuver or a sweep dict (readers.read_result)."""
+    cases = data["cases"] if data["kind"] == "sweep" else [data]
+    figs = {name: fn(cases) for name, fn in MANEUVER_FIGURES.items()}
+    if data["kind"] == "sweep":
+        figs["summary"] = figure_family_summary(data)
+    return figs

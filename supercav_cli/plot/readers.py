@@ -1,0 +1,198 @@
+"""Read supercav result files into plain numpy dictionaries for plotting and reporting.
+
+A maneuver (a single-maneuver file, or one case of a sweep file) becomes a dict::
+
+    {"name", "family", "parameter", "value", "unit", "converged", "time" (N,),
+     "states": {name: (N,)}, "controls": {name: (n,)}, "outputs": {name: (N,)},
+     "bounds": {control: (min, max)}, "rates": {control: max |rate|}, "fixed": {control:
+     value} (all SI),
+     "solver": {attr: value}, "verification": {attr: value}, "summary": dict or None}
+
+A sweep file becomes ``{"kind": "sweep", "family", "parameter", "unit", "cases": [maneuver,
+...] (file order), "summary": {column: (cases,) array}, "summary_cases": [names],
+"converged", "cases_total", "cases_done", "sweep_text"}``.
+
+Every problem with the file is a ConfigError (exit code 2 on the command line).
+"""
+
+import json
+from pathlib import Path
+
+import h5py
+import numpy as np
+import yaml
+
+from supercav_cli.config.loader import ConfigError
+
+FAMILIES = ("dive", "turn", "track")
+PARAMETER_UNIT = {"depth": "m", "heading": "deg", "angle": "deg", "alpha": "1"}
+
+
+def _text(value):
+    return value.decode() if isinstance(value, bytes) else str(value)
+
+
+def _plain(value):
+    """h5py attribute -> plain Python value."""
+    if isinstance(value, bytes):
+        return value.decode()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _actuator_si(act):
+    """(min, max, rate) in SI from an actuator mapping (min/max/rate or *_deg)."""
+    if not act:
+        return None
+    if any(act.get(k) is not None for k in ("min", "max", "rate")):
+        return act.get("min"), act.get("max"), act.get("rate")
+    if any(act.get(k) is not None for k in ("min_deg", "max_deg", "rate_deg")):
+        return tuple(None if act.get(k) is None else float(np.radians(act[k]))
+                     for k in ("min_deg", "max_deg", "rate_deg"))
+    return None
+
+
+def control_bounds(config_yaml, maneuver_yaml):
+    """({control: (min, max)}, {control: rate}, {control: fixed value}), SI: the vehicle's
+    actuators, overridden by the maneuver's."""
+    limits = {}
+    try:
+        cfg = yaml.safe_load(config_yaml) if config_yaml else {}
+        man = yaml.safe_load(maneuver_yaml) if maneuver_yaml else {}
+    except yaml.YAMLError:
+        return {}, {}, {}
+    vehicle = (cfg or {}).get("vehicle") or {}
+    for source in (vehicle.get("actuators") or {}, (man or {}).get("actuators") or {}):
+        for name, act in source.items():
+            si = _actuator_si(act)
+            if si:
+                limits[name] = si
+    bounds = {k: (v[0], v[1]) for k, v in limits.items()}
+    rates = {k: v[2] for k, v in limits.items() if v[2] is not None}
+    fixed = {k: float(v) for k, v in ((man or {}).get("fixed_controls") or {}).items()}
+    return bounds, rates, fixed
+
+
+def _datasets(group):
+    return {name: group[name][()] for name in group if isinstance(group[name], h5py.Dataset)}
+
+
+def read_maneuver_group(g, config_yaml, name=""):
+    """One maneuver (file root or sweep case group) -> dict (see module docstring)."""
+    for part in ("time", "states", "controls", "outputs"):
+        if part not in g:
+            raise ConfigError(f"{name or g.file.filename}: no /{part} (not a supercav "
+                              f"maneuver result)")
+    attrs = {k: _plain(v) for k, v in g.attrs.items()}
+    maneuver_yaml = attrs.get("maneuver_config", "")
+    bounds, rates, fixed = control_bounds(config_yaml, maneuver_yaml)
+    family = attrs.get("kind")
+    if family not in FAMILIES:
+        try:
+            family = (yaml.safe_load(maneuver_yaml) or {}).get("family")
+        except yaml.YAMLError:
+            family = None
+    parameter = attrs.get("parameter", "")
+    value = attrs.get("sweep_value", attrs.get("parameter_value", np.nan))
+    unit = attrs.get("parameter_unit", PARAMETER_UNIT.get(parameter, ""))
+    summary = None
+    if "summary" in attrs:
+        try:
+            summary = json.loads(attrs["summary"])
+        except (TypeError, ValueError):
+            summary = None
+    data = {
+        "name": name,
+        "family": family,
+        "parameter": parameter,
+        "value": float(value),
+        "unit": unit,
+        "converged": bool(attrs.get("converged", False)),
+        "time": g["time"][()],
+        "states": _datasets(g["states"]),
+        "controls": _datasets(g["controls"]),
+        "outputs": _datasets(g["outputs"]),
+        "bounds": bounds,
+        "rates": rates,
+        "fixed": fixed,
+        "solver": {k: _plain(v) for k, v in g["solver"].attrs.items()} if "solver" in g else {},
+        "verification": ({k: _plain(v) for k, v in g["verification"].attrs.items()}
+                         if "verification" in g else {}),
+        "summary": summary,
+        "maneuver_config": maneuver_yaml,
+    }
+    if "solver" in g and "continuation" in g["solver"]:
+        data["continuation"] = g["solver/continuation"][()]
+    if len(data["time"]) < 2:
+        raise ConfigError(f"{name or g.file.filename}: holds a single point (a trim?), "
+                          f"nothing to plot")
+    return data
+
+
+def _open(path):
+    path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"{path}: is a folder, expected a supercav HDF5 file")
+    try:
+        return h5py.File(path, "r")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: file not found") from None
+    except OSError:
+        raise ConfigError(f"{path}: not a readable HDF5 file") from None
+
+
+def read_result(path):
+    """A maneuver or sweep file -> dict with "kind" = "maneuver" or "sweep"."""
+    path = Path(path)
+    with _open(path) as h5:
+        kind = _plain(h5.attrs.get("kind", ""))
+        if "supercav_version" not in h5.attrs or not kind:
+            raise ConfigError(f"{path}: not a supercav result file (no supercav_version/kind)")
+        config_yaml = _plain(h5.attrs.get("config", ""))
+        if kind == "trim":
+            raise ConfigError(f"{path}: a trim file holds a single point, nothing to plot")
+        if kind == "sweep":
+            return _read_sweep(h5, path, config_yaml)
+        if kind not in FAMILIES:
+            raise ConfigError(f"{path}: unknown result kind '{kind}'")
+        data = read_maneuver_group(h5, config_yaml, name=path.stem)
+        data["kind"] = "maneuver"
+        data["file"] = str(path)
+        return data
+
+
+def _read_sweep(h5, path, config_yaml):
+    names = [n for n in h5 if n.startswith("case_")]
+    if not names:
+        raise ConfigError(f"{path}: a sweep file without any solved case")
+    cases = [read_maneuver_group(h5[n], config_yaml, name=n) for n in sorted(names)]
+    summary, summary_cases = {}, []
+    if "summary" in h5:
+        ds = h5["summary"]
+        columns = [c.strip() for c in _text(ds.attrs["columns"]).split(",")]
+        table = ds[()].reshape(-1, len(columns))
+        summary = {c: table[:, i] for i, c in enumerate(columns)}
+        summary_cases = [c.strip() for c in _text(ds.attrs.get("cases", "")).split(",")
+                         if c.strip()]
+    parameter = _plain(h5.attrs.get("parameter", ""))
+    family = _plain(h5.attrs.get("family", ""))
+    for c in cases:  # the sweep's parameter (e.g. alpha), not the case's (depth)
+        c["family"] = c["family"] or family
+        c["parameter"] = parameter
+        c["unit"] = PARAMETER_UNIT.get(parameter, c["unit"])
+    return {
+        "kind": "sweep",
+        "file": str(path),
+        "name": path.stem,
+        "family": family,
+        "parameter": parameter,
+        "unit": PARAMETER_UNIT.get(parameter, ""),
+        "cases": cases,
+        "summary": summary,
+        "summary_cases": summary_cases,
+        "converged": bool(h5.attrs.get("converged", False)),
+        "cases_total": int(h5.attrs.get("cases_total", len(cases))),
+        "cases_done": int(h5.attrs.get("cases_done", len(cases))),
+        "sweep_text": _plain(h5.attrs.get("sweep", "")),
+    }
