@@ -334,6 +334,62 @@ def sweep(
 
 
 @app.command()
+def plot(
+    file: Path = typer.Argument(..., help="A maneuver or sweep HDF5 file written by supercav."),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", help="Folder for the "
+                                          "figures. Default: the folder of FILE."),
+    fmt: str = typer.Option("png", "--format", help="png, svg or pdf."),
+    overwrite: bool = typer.Option(False, help="Replace existing figure files."),
+    quiet: bool = QuietOpt,
+):
+    """Figures of a maneuver or a sweep: trajectory, controls, states, Euler angles, alpha_p,
+    fin immersions (and the family summary of a sweep); the paper's Fig. 7-20."""
+    with handled_errors():
+        from supercav_cli.plot.render import plot_file
+
+        start = time.perf_counter()
+        paths = plot_file(file, output, fmt, overwrite)
+        if not quiet:
+            for path in paths:
+                typer.echo(f"wrote {path}")
+            typer.echo(f"{len(paths)} figures ({time.perf_counter() - start:.1f} s)")
+
+
+@app.command()
+def report(
+    output: Path = typer.Option(Path("outputs/report"), "--output", "-o", help="Report "
+                                "folder: <sweep>.h5, figures/, report.md."),
+    workers: int = typer.Option(1, min=1, help="Local processes per sweep, one chain each."),
+    sweeps: Optional[Path] = typer.Option(None, "--sweeps", help="Folder of sweep YAML files "
+                                          "to run instead of the shipped paper sweeps "
+                                          "(configs/sweeps/)."),
+    resume: bool = typer.Option(False, help="Keep the sweeps already solved in the folder "
+                                "(complete unfinished ones) and redo the figures and report."),
+    overwrite: bool = typer.Option(False, help="Replace the content of an existing report "
+                                   "folder."),
+    quiet: bool = QuietOpt,
+):
+    """Run the paper's sweeps and write the figures and report.md, which checks each of the
+    paper's claims against the data."""
+    with handled_errors():
+        from supercav_cli.plot.report import run_report
+
+        def progress(message):
+            if not quiet:
+                typer.echo(message, err=True)
+
+        result = run_report(output, workers=workers, sweeps_dir=sweeps, resume=resume,
+                            overwrite=overwrite, command_line=command_line(),
+                            progress=progress)
+        if not quiet:
+            for claim in result["claims"]:
+                typer.echo(f"  [{claim['verdict']:<8}] {claim['claim']}")
+            typer.echo(f"wrote {result['report']} ({result['wall_time_s']:.1f} s)")
+        if not result["converged"]:
+            fail("not every case converged; the report says which", EXIT_NO_SOLUTION)
+
+
+@app.command()
 def verify(
     file: Path = typer.Argument(..., help="A maneuver HDF5 file written by supercav."),
     tol: float = typer.Option(1e-9, help="Integrator tolerance (relative and absolute)."),

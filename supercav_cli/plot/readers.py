@@ -145,6 +145,13 @@ def _open(path):
 def read_result(path):
     """A maneuver or sweep file -> dict with "kind" = "maneuver" or "sweep"."""
     path = Path(path)
+    try:
+        return _read_result(path)
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+        raise ConfigError(f"{path}: malformed supercav result file ({exc})") from None
+
+
+def _read_result(path):
     with _open(path) as h5:
         kind = _plain(h5.attrs.get("kind", ""))
         if "supercav_version" not in h5.attrs or not kind:
