@@ -434,14 +434,33 @@ def representative(cases, k=3):
     return [cs[i] for i in idx]
 
 
+SELECTED = ("controls", "euler", "alpha_p")
+
+
+def _with_selection(data):
+    return data["family"] in ("turn", "track") and len(data["cases"]) > 3
+
+
+def family_figure_names(data):
+    return (list(F.MANEUVER_FIGURES) + ["summary"]
+            + ([f"selected-{n}" for n in SELECTED] if _with_selection(data) else []))
+
+
 def family_figures(data):
+    """The figures of a family, plus representative cases of a large turn/track family
+    (the paper shows three representative turns and intercepts in Fig. 13, 14, 18-20)."""
     figs = F.figures_for(data)
-    if data["family"] in ("turn", "track") and len(data["cases"]) > 3:
+    if _with_selection(data):
         sel = representative(data["cases"])
-        figs["selected-controls"] = F.figure_controls(sel)
-        figs["selected-euler"] = F.figure_euler(sel)
-        figs["selected-alpha_p"] = F.figure_alpha_p(sel)
+        for name in SELECTED:
+            figs[f"selected-{name}"] = F.MANEUVER_FIGURES[name](sel)
     return figs
+
+
+def _up_to_date(paths, source):
+    """Every path exists and is newer than the source file."""
+    t = Path(source).stat().st_mtime
+    return all(Path(p).exists() and Path(p).stat().st_mtime >= t for p in paths)
 
 
 # ------------------------------------------------------------------------ the report
@@ -508,6 +527,13 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
         d = read_result(outdir / f"{stem}.h5")
         data[stem] = d
         fam.setdefault(role, d)
+        names = family_figure_names(d)
+        paths = [figdir / f"{stem}-{n}.png" for n in names]
+        if runs[stem] is None and _up_to_date(paths, outdir / f"{stem}.h5"):
+            say(f"{stem}: figures up to date")  # --resume of a complete sweep
+            figures[stem] = [p.name for p in paths]
+            continue
+        say(f"{stem}: drawing {len(names)} figures")
         figs = family_figures(d)
         figures[stem] = [p.name for p in save_figures(figs, figdir, stem, "png", overwrite=True)]
     if "dives" in fam and "dives_fixed" in fam:

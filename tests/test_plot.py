@@ -1,0 +1,353 @@
+"""Figures and the report (issue 5): every figure kind is drawn from small real solutions,
+the written files are valid images, the plotted data are the HDF5 data, and the report's
+verdicts are computed from the solved families."""
+
+import copy
+import os
+import re
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+from matplotlib.image import imread
+from typer.testing import CliRunner
+
+from supercav_cli.cli import app
+from supercav_cli.plot import figures as F
+from supercav_cli.plot.readers import read_result
+from supercav_cli.plot.render import plot_file, save_figures
+from supercav_cli.plot.report import check_claims
+
+PNG = b"\x89PNG\r\n\x1a\n"
+FIGURES = ("trajectory", "controls", "velocities", "euler", "alpha_p", "immersions")
+
+DIVES = """\
+family: dive
+parameter: depth
+settings:
+  grid.intervals: 20
+chains:
+  - [3.0, 6.0]
+"""
+FIXED = DIVES.replace("settings:\n", "settings:\n  fixed_controls.thrust: 16500.0\n")
+TURNS = """\
+family: turn
+parameter: heading
+settings:
+  grid.intervals: 20
+chains:
+  - [10.0]
+"""
+
+
+def cli(*args):
+    result = CliRunner().invoke(app, [str(a) for a in args])
+    return result
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    d = tmp_path_factory.mktemp("report")
+    sweeps = d / "sweeps"
+    sweeps.mkdir()
+    (sweeps / "dives.yaml").write_text(DIVES)
+    (sweeps / "dives-fixed.yaml").write_text(FIXED)
+    (sweeps / "turns.yaml").write_text(TURNS)
+    res = cli("report", "-o", d / "out", "--sweeps", sweeps, "--workers", 1)
+    return d, sweeps, res
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory, report):
+    """Small real solutions shared by the tests: a dive, a turn, an intercept, and a sweep
+    (the 2-case dive sweep the report fixture solved)."""
+    d = tmp_path_factory.mktemp("solved")
+    out = {}
+    for name, args in (("dive", ["dive", "--depth", 5, "--nodes", 20]),
+                       ("turn", ["turn", "--heading", 10, "--nodes", 20]),
+                       ("track", ["track", "--angle", 10, "--nodes", 20])):
+        out[name] = d / f"{name}.h5"
+        res = cli(*args, "-o", out[name], "-q")
+        assert res.exit_code == 0, res.output
+    out["sweep"] = report[0] / "out" / "dives.h5"
+    return out
+
+
+def lines_by_gid(fig):
+    found = {}
+    for ax in fig.axes:
+        for line in ax.get_lines():
+            if line.get_gid():
+                found.setdefault(line.get_gid(), []).append((ax, line))
+    return found
+
+
+def one(fig, gid):
+    hits = lines_by_gid(fig)[gid]
+    return hits[0]
+
+
+def assert_png(path):
+    assert path.read_bytes()[:8] == PNG
+    img = imread(path)
+    assert img.ndim == 3 and img.shape[0] > 300 and img.shape[1] > 500
+
+
+# the turn's PNGs are written by the command line test, the sweep's by the report test
+@pytest.mark.parametrize("kind", ["dive", "track"])
+def test_plot_writes_valid_pngs(files, kind, tmp_path):
+    paths = plot_file(files[kind], tmp_path)
+    expected = FIGURES + (("summary",) if kind == "sweep" else ())
+    stem = files[kind].stem
+    assert sorted(p.name for p in paths) == sorted(f"{stem}-{n}.png" for n in expected)
+    for p in paths:
+        assert p.parent == tmp_path
+        assert_png(p)
+
+
+def test_dive_figures_plot_the_stored_data(files):
+    data = read_result(files["dive"])
+    with h5py.File(files["dive"], "r") as h5:
+        t = h5["time"][()]
+        x, z = h5["states/x"][()], h5["states/z"][()]
+        thrust, cav = h5["controls/thrust"][()], h5["controls/cavitator"][()]
+        q = h5["states/q"][()]
+        theta, psi = h5["outputs/theta"][()], h5["outputs/psi"][()]
+        alpha_p, crit = h5["outputs/alpha_p"][()], h5["outputs/alpha_p_critical"][0]
+        h_p, imm = h5["outputs/h_p"][()], h5["outputs/immersion_fin_1"][()]
+    name = data["name"]
+
+    fig = F.figure_trajectory([data])
+    ax, line = one(fig, f"{name}:depth")
+    np.testing.assert_allclose(line.get_xdata(), x)
+    np.testing.assert_allclose(line.get_ydata(), -z)  # depth positive down
+    assert ax.yaxis_inverted() and "depth [m]" in ax.get_ylabel()
+    assert line.get_ydata()[-1] == pytest.approx(5.0, abs=1e-3)
+
+    fig = F.figure_controls([data])
+    ax, line = one(fig, f"{name}:thrust")
+    np.testing.assert_allclose(line.get_xdata(), t)
+    np.testing.assert_allclose(line.get_ydata(), np.append(thrust, thrust[-1]) / 1e3)
+    assert line.get_drawstyle() == "steps-post" and ax.get_ylabel() == "thrust [kN]"
+    _, lo = one(fig, "bound:thrust:min")
+    _, hi = one(fig, "bound:thrust:max")
+    assert lo.get_ydata()[0] == 0.0 and hi.get_ydata()[0] == pytest.approx(33.0)
+    assert hi.get_linestyle() == "--"
+    _, line = one(fig, f"{name}:cavitator")
+    np.testing.assert_allclose(line.get_ydata(), np.degrees(np.append(cav, cav[-1])))
+    _, hi = one(fig, "bound:cavitator:max")
+    assert hi.get_ydata()[0] == pytest.approx(10.0)  # torpedo.yaml: max_deg 10
+    assert [a.get_ylabel() for a in fig.axes if a.get_visible()][0] == "thrust [kN]"
+
+    fig = F.figure_velocities([data])
+    ax, line = one(fig, f"{name}:q")
+    np.testing.assert_allclose(line.get_ydata(), np.degrees(q))
+    assert "[deg/s]" in ax.get_ylabel() and "time [s]" in ax.get_xlabel()
+
+    fig = F.figure_euler([data])
+    _, line = one(fig, f"{name}:theta")
+    np.testing.assert_allclose(line.get_ydata(), np.degrees(theta))
+    _, line = one(fig, f"{name}:psi")
+    np.testing.assert_allclose(line.get_ydata(), np.degrees(np.unwrap(psi)))
+
+    fig = F.figure_alpha_p([data])
+    _, line = one(fig, f"{name}:alpha_p")
+    np.testing.assert_allclose(line.get_ydata(), np.degrees(np.abs(alpha_p)))
+    _, line = one(fig, "critical:alpha_p")
+    assert line.get_ydata()[0] == pytest.approx(np.degrees(crit))
+    _, line = one(fig, f"{name}:h_p")
+    np.testing.assert_allclose(line.get_ydata(), h_p * 1e3)
+
+    fig = F.figure_immersions([data])
+    ax, line = one(fig, f"{name}:immersion_fin_1")
+    np.testing.assert_allclose(line.get_ydata(), imm)
+    assert len([g for g in lines_by_gid(fig) if ":immersion_fin_" in g]) == 4
+
+
+def test_every_axis_has_units(files):
+    data = read_result(files["turn"])
+    unit = re.compile(r"\[[^\]]+\]")
+    for fn in F.MANEUVER_FIGURES.values():
+        fig = fn([data])
+        axes = [ax for ax in fig.axes if ax.get_visible() and ax.get_label() != "<colorbar>"]
+        for ax in axes:
+            labels = [ax.get_ylabel()] + ([ax.get_zlabel()] if ax.name == "3d" else [])
+            labels += [ax.get_xlabel()] if ax.get_xlabel() else []  # shared x: bottom row
+            for label in labels:
+                assert unit.search(label), (fn.__name__, label)
+        assert any(unit.search(ax.get_xlabel()) for ax in axes), fn.__name__
+
+
+def test_turn_and_track_trajectories_are_3d_with_target_path(files):
+    turn = read_result(files["turn"])
+    fig = F.figure_trajectory([turn])
+    ax, line = one(fig, f"{turn['name']}:path3d")
+    xs, ys, zs = line.get_data_3d()
+    np.testing.assert_allclose(xs, turn["states"]["x"])
+    np.testing.assert_allclose(ys, turn["states"]["y"])
+    np.testing.assert_allclose(zs, -turn["states"]["z"])
+    assert ax.zaxis_inverted()
+    assert not any(g.startswith("target:") for g in lines_by_gid(fig))
+
+    track = read_result(files["track"])
+    with h5py.File(files["track"], "r") as h5:
+        tx, ty, tz = (h5[f"outputs/target_{a}"][()] for a in "xyz")
+    fig = F.figure_trajectory([track])
+    hits = lines_by_gid(fig)[f"target:{track['name']}"]
+    assert len(hits) == 2  # 3-D view and plan view
+    xs, ys, zs = [line for ax, line in hits if ax.name == "3d"][0].get_data_3d()
+    np.testing.assert_allclose(xs, tx)
+    np.testing.assert_allclose(ys, ty)
+    np.testing.assert_allclose(zs, -tz)
+    plan = [line for ax, line in hits if ax.name != "3d"][0]
+    np.testing.assert_allclose(plan.get_xdata(), tx)
+    # the vehicle ends inside the target sphere
+    end = np.array([track["states"][a][-1] for a in "xyz"])
+    assert np.linalg.norm(end - np.array([tx[-1], ty[-1], tz[-1]])) <= 2.0 + 1e-6
+
+
+def test_sweep_figures_overlay_the_family(files):
+    sweep = read_result(files["sweep"])
+    assert sweep["kind"] == "sweep" and [c["value"] for c in sweep["cases"]] == [3.0, 6.0]
+    figs = F.figures_for(sweep)
+    assert set(figs) == set(FIGURES) | {"summary"}
+    with h5py.File(files["sweep"], "r") as h5:
+        table = h5["summary"][()]
+        z1 = h5["case_001/states/z"][()]
+    fig = figs["trajectory"]
+    gids = lines_by_gid(fig)
+    assert {"case_000:depth", "case_001:depth"} <= set(gids)
+    np.testing.assert_allclose(gids["case_001:depth"][0][1].get_ydata(), -z1)
+    assert fig.legends and [t.get_text() for t in fig.legends[0].get_texts()] == ["3 m", "6 m"]
+    _, line = one(figs["summary"], "summary:duration")
+    np.testing.assert_allclose(line.get_xdata(), table[:, 0])
+    np.testing.assert_allclose(line.get_ydata(), table[:, 2])
+    _, line = one(figs["summary"], "summary:solve_time")
+    np.testing.assert_allclose(line.get_ydata(), table[:, 4])
+    # many cases: a colour bar instead of a long legend
+    many = [dict(c, value=float(v), name=f"c{v}") for v, c in
+            zip(range(10), sweep["cases"] * 5)]
+    fig = F.figure_euler(many)
+    assert not fig.legends and any(a.get_label() == "<colorbar>" for a in fig.axes)
+
+
+def test_svg_and_pdf_output(files, tmp_path):
+    fig = F.figure_alpha_p([read_result(files["dive"])])
+    svg, = save_figures({"alpha_p": fig}, tmp_path, "dive", fmt="svg")
+    assert svg.name == "dive-alpha_p.svg" and b"<svg" in svg.read_bytes()[:500]
+    pdf, = save_figures({"alpha_p": fig}, tmp_path, "dive", fmt="pdf")
+    assert pdf.read_bytes()[:5] == b"%PDF-"
+
+
+def test_cli_plot_headless_and_error_conventions(files, tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "MPLBACKEND",
+                                                             "WAYLAND_DISPLAY")}
+    res = subprocess.run([sys.executable, "-m", "supercav_cli", "plot", str(files["turn"]),
+                          "-o", "figs"], cwd=tmp_path, env=env, capture_output=True,
+                         text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert "6 figures" in res.stdout
+    for name in FIGURES:
+        assert_png(tmp_path / "figs" / f"turn-{name}.png")
+
+    def error(args, code):
+        r = cli("plot", *args)
+        assert r.exit_code == code, r.output
+        lines = [ln for ln in r.output.splitlines() if ln.strip()]
+        assert len(lines) == 1 and lines[0].startswith("supercav: error: "), r.output
+        assert "Traceback" not in r.output
+        return lines[0]
+
+    assert "exists" in error([files["turn"], "-o", tmp_path / "figs"], 4)  # no --overwrite
+    assert cli("plot", files["turn"], "-o", tmp_path / "figs", "--overwrite", "-q").exit_code == 0
+    assert "not found" in error([tmp_path / "missing.h5"], 2)
+    (tmp_path / "text.h5").write_text("not hdf5")
+    assert "HDF5" in error([tmp_path / "text.h5"], 2)
+    with h5py.File(tmp_path / "foreign.h5", "w") as h5:
+        h5["a"] = [1.0]
+    assert "not a supercav" in error([tmp_path / "foreign.h5"], 2)
+    assert cli("trim", "-o", tmp_path / "trim.h5", "-q").exit_code == 0
+    assert "trim" in error([tmp_path / "trim.h5", "-o", tmp_path], 2)
+    assert "--format" in error([files["dive"], "-o", tmp_path / "x", "--format", "jpg"], 2)
+    (tmp_path / "afile").write_text("")
+    assert "not a folder" in error([files["dive"], "-o", tmp_path / "afile"], 4)
+
+
+def test_report_end_to_end(report):
+    d, sweeps, res = report
+    assert res.exit_code == 0, res.output
+    out = d / "out"
+    text = (out / "report.md").read_text()
+    for stem in ("dives", "dives-fixed", "turns"):
+        assert (out / f"{stem}.h5").exists()
+    links = re.findall(r"!\[[^\]]*\]\((figures/[^)]+)\)", text)
+    assert len(links) >= 15
+    for link in links:
+        assert_png(out / link)  # relative links that resolve
+    assert {f"dives-{n}.png" for n in FIGURES + ("summary",)} <= {
+        p.name for p in (out / "figures").iterdir()}
+    # the claim is checked from the data: free vs fixed thrust, per depth
+    with h5py.File(out / "dives.h5", "r") as a, h5py.File(out / "dives-fixed.h5", "r") as b:
+        free, fixed = a["summary"][()], b["summary"][()]
+        solve = float(np.sum(a["summary"][()][:, 4]))
+    np.testing.assert_array_equal(free[:, 0], fixed[:, 0])
+    faster = bool(np.all(free[:, 2] < fixed[:, 2]))
+    row = [ln for ln in text.splitlines() if ln.startswith("| 2 | Fig. 8 |")][0]
+    assert ("| agrees |" in row) == faster and ("DIFFERS" in row) == (not faster)
+    for depth, t_free, t_fixed in zip(free[:, 0], free[:, 2], fixed[:, 2]):
+        assert f"{depth:g} m: {t_free:.3f} s vs {t_fixed:.3f} s" in row
+    # per family: solve time from /summary, wall time, verification errors
+    fam_row = [ln for ln in text.splitlines() if ln.startswith("| dives | dive")][0]
+    assert f"| {solve:.1f} |" in fam_row
+    assert "not run" in text  # alpha and tracking sweeps were not part of this run
+    # no cavity contact: the verdict follows max h_p of the stored cases
+    with h5py.File(out / "turns.h5", "r") as h5:
+        hp = max(h5[n]["outputs/h_p"][()].max() for n in h5 if n.startswith("case_"))
+    row = [ln for ln in text.splitlines() if "does not touch the cavity in any turn" in ln][0]
+    assert ("agrees" in row) == (hp < 0)
+    assert "hold by construction" in text  # the no-contact constraint is named
+
+
+def test_report_refuses_to_overwrite_and_resumes(report):
+    d, sweeps, _ = report
+    out = d / "out"
+    before = (out / "dives.h5").stat().st_mtime_ns
+    res = cli("report", "-o", out, "--sweeps", sweeps)
+    assert res.exit_code == 4 and "supercav: error:" in res.output
+    res = cli("report", "-o", out, "--sweeps", sweeps, "--resume")
+    assert res.exit_code == 0, res.output
+    assert "reused" in res.output
+    assert (out / "dives.h5").stat().st_mtime_ns == before  # not solved again
+    assert "reused (--resume)" in (out / "report.md").read_text()
+    res = cli("report", "-o", d / "none", "--sweeps", d / "no-such-folder")
+    assert res.exit_code == 2 and "supercav: error:" in res.output
+
+
+def test_claims_are_computed_not_written(report):
+    d, _, _ = report
+    out = d / "out"
+    fam = {"dives": read_result(out / "dives.h5"), "dives_fixed": read_result(out / "dives-fixed.h5"),
+           "turns": read_result(out / "turns.h5")}
+    verdicts = {c["id"]: c["verdict"] for c in check_claims(fam, {})}
+    # make the fixed-thrust dives faster than the free ones: the verdict must turn
+    slow = copy.deepcopy(fam)
+    for case in slow["dives_fixed"]["cases"]:
+        case["solver"]["final_time"] = 0.01
+    assert {c["id"]: c["verdict"] for c in check_claims(slow, {})}["free-thrust-faster"] \
+        == "DIFFERS"
+    assert verdicts["free-thrust-faster"] != "not run"
+    # a turn that touches the cavity
+    touch = copy.deepcopy(fam)
+    touch["turns"]["cases"][0]["outputs"]["h_p"][3] = 0.004
+    got = {c["id"]: c for c in check_claims(touch, {})}
+    assert got["turns-no-contact"]["verdict"] == "DIFFERS"
+    assert "4.00 mm" in got["turns-no-contact"]["value"]
+    assert got["no-contact-everywhere"]["verdict"] == "DIFFERS"
+    # a flat turn (no roll, no depth change) is not three-dimensional
+    flat = copy.deepcopy(fam)
+    for key in ("phi", "depth"):
+        flat["turns"]["cases"][0]["outputs"][key][:] = 0.0
+    got = {c["id"]: c["verdict"] for c in check_claims(flat, {})}
+    assert got["turns-3d"] == "DIFFERS" and got["turns-roll-pitch"] == "DIFFERS"
