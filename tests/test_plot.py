@@ -296,6 +296,8 @@ def test_report_end_to_end(report):
     faster = bool(np.all(free[:, 2] < fixed[:, 2]))
     row = [ln for ln in text.splitlines() if ln.startswith("| 2 | Fig. 8 |")][0]
     assert ("| agrees |" in row) == faster and ("DIFFERS" in row) == (not faster)
+    section = text.split("### 2. ")[1].split("### 3. ")[0]  # the claim beside its figure
+    assert "](figures/dives-free-vs-fixed-durations.png)" in section
     for depth, t_free, t_fixed in zip(free[:, 0], free[:, 2], fixed[:, 2]):
         assert f"{depth:g} m: {t_free:.3f} s vs {t_fixed:.3f} s" in row
     # per family: solve time from /summary, wall time, verification errors
@@ -350,4 +352,4 @@ def test_claims_are_computed_not_written(report):
     for key in ("phi", "depth"):
         flat["turns"]["cases"][0]["outputs"][key][:] = 0.0
     got = {c["id"]: c["verdict"] for c in check_claims(flat, {})}
-    assert got["turns-3d"] == "DIFFERS" and got["turns-roll-pitch"] == "DIFFERS"
+    assert got["turns-3d"] == "DIFFERS" and got["turns-roll"] == "DIFFERS"

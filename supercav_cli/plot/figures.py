@@ -142,6 +142,7 @@ def figure_trajectory(cases):
     ax3.set_ylabel("y [m]")
     ax3.set_zlabel("depth [m]")
     ax3.invert_zaxis()  # depth positive down: deeper is lower
+    ax3.set_box_aspect(None, zoom=0.88)  # keep the z label clear of the plan view
     ax3.set_title("3-D path (depth positive down, axes not to scale)", fontsize="medium")
     ax2.set_xlabel("x [m]")
     ax2.set_ylabel("y [m]")
@@ -309,6 +310,7 @@ def figure_immersions(cases):
             line.set_gid(f"{_case_key(c)}:{name}")
         ax.set_title(name.replace("immersion_", "").replace("_", " "), fontsize="medium")
         ax.set_ylabel("immersion [-]")
+        ax.set_ylim(-0.03, 1.03)  # 0: inside the cavity, 1: fully wetted
         ax.grid(True, alpha=0.3)
     for k in range(len(names), nrow * ncol):
         axes.flat[k].set_visible(False)

@@ -30,6 +30,7 @@ ROLE_TITLE = {"dives": "Dives, free thrust (Fig. 7, 9, 10)",
               "turns": "Turns (Fig. 12-14)",
               "tracking": "Target tracking (Fig. 16-20)"}
 AGREES, DIFFERS, NOT_RUN = "agrees", "DIFFERS", "not run"
+COMPARISON = "dives-free-vs-fixed"  # figure prefix of the free vs fixed thrust durations
 
 # thresholds of the qualitative claims (stated in the report next to each verdict)
 SIGNIFICANT_ROLL_DEG = 10.0
@@ -123,19 +124,23 @@ def control_rates(c, name):
 
 
 def early_variation_share(c, quarter=0.25):
-    """Share of the total range-normalized control variation within the first quarter of T."""
+    """Share of the total range-normalized control variation within the first quarter of T:
+    (all controls together, {control: its own share})."""
     t = c["time"]
     T = t[-1]
     mid = 0.5 * (t[:-1] + t[1:])
     total = early = 0.0
+    each = {}
     for name, u in c["controls"].items():
         lo, hi = c["bounds"].get(name, (None, None))
         if lo is None or hi is None or hi <= lo or name in c["fixed"]:
             continue
         du = np.abs(np.diff(u)) / (hi - lo)
+        e = du[mid[1:] <= quarter * T].sum()
         total += du.sum()
-        early += du[mid[1:] <= quarter * T].sum()
-    return early / total if total > 0 else float("nan")
+        early += e
+        each[name] = e / du.sum() if du.sum() > 0 else float("nan")
+    return (early / total if total > 0 else float("nan")), each
 
 
 def saturation_time_fraction(c, level=SATURATED):
@@ -313,13 +318,17 @@ def check_claims(fam, trims):
         roll = [peak_roll_deg(c) for c in cs]
         pitch = [pitch_excursion_deg(c) for c in cs]
         claims.append(claim(
-            "turns-roll-pitch", "Fig. 13", "Significant roll and pitch occur during the turns",
-            f"every turn: peak |roll| >= {SIGNIFICANT_ROLL_DEG:g} deg and peak pitch change "
-            f">= {SIGNIFICANT_PITCH_DEG:g} deg",
-            all(r >= SIGNIFICANT_ROLL_DEG for r in roll)
-            and all(p >= SIGNIFICANT_PITCH_DEG for p in pitch),
-            f"peak |roll| {min(roll):.1f}-{max(roll):.1f} deg; peak pitch change "
-            f"{min(pitch):.2f}-{max(pitch):.2f} deg"))
+            "turns-roll", "Fig. 13", "Significant roll occurs during the turns",
+            f"every turn: peak |roll| >= {SIGNIFICANT_ROLL_DEG:g} deg",
+            all(r >= SIGNIFICANT_ROLL_DEG for r in roll),
+            f"peak |roll| {min(roll):.1f}-{max(roll):.1f} deg "
+            f"({sum(r >= SIGNIFICANT_ROLL_DEG for r in roll)}/{len(roll)} turns)"))
+        claims.append(claim(
+            "turns-pitch", "Fig. 13", "Significant pitch occurs during the turns",
+            f"every turn: peak change of pitch from trim >= {SIGNIFICANT_PITCH_DEG:g} deg",
+            all(p >= SIGNIFICANT_PITCH_DEG for p in pitch),
+            f"peak pitch change {min(pitch):.2f}-{max(pitch):.2f} deg "
+            f"({sum(p >= SIGNIFICANT_PITCH_DEG for p in pitch)}/{len(pitch)} turns)"))
         claims += _contact_claims("turns", "Fig. 14", "turn", cs)
     else:
         claims.append(claim("turns-3d", "Fig. 12-14", "Turns are three dimensional, no "
@@ -357,14 +366,18 @@ def check_claims(fam, trims):
             "first half of the maneuver",
             all(np.isfinite(s) and s <= 0.5 for s in sat),
             "thrust reaches the maximum at t/T = " + _fmt_list(sat, "{:.2f}")
-            + " (nan: never)"))
-        share = [early_variation_share(c) for c in cs]
+            + (" (nan: never)" if any(not np.isfinite(s) for s in sat) else "")))
+        shares = [early_variation_share(c) for c in cs]
+        share = [s for s, _ in shares]
+        mid = len(cs) // 2
+        each = ", ".join(f"{n} {v:.0%}" for n, v in shares[mid][1].items())
         claims.append(claim(
             "tracking-early-controls", "Fig. 18-19", "The controls vary rapidly in the initial "
             "part of the maneuver", f"share of the total (range-normalized) control variation "
-            f"in the first quarter of T >= {EARLY_SHARE:.0%} for every intercept",
-            all(s >= EARLY_SHARE for s in share),
-            "share in the first quarter: " + _fmt_list(share, "{:.0%}")))
+            f"in the first quarter of T >= {EARLY_SHARE:.0%} for every intercept (uniform "
+            "variation: 25%)", all(s >= EARLY_SHARE for s in share),
+            "share in the first quarter: " + _fmt_list(share, "{:.0%}")
+            + f"; per control, {cs[mid]['value']:g} deg: {each}"))
         claims += _contact_claims("tracking", "Fig. 20", "intercept", cs)
     else:
         claims.append(claim("tracking-intercept", "Fig. 16-20", "Target intercepts", "",
@@ -539,8 +552,8 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
     if "dives" in fam and "dives_fixed" in fam:
         fig = F.figure_duration_comparison([("free thrust", fam["dives"]),
                                             ("thrust fixed at 0.5 T_max", fam["dives_fixed"])])
-        figures["free-vs-fixed"] = [p.name for p in save_figures(
-            {"durations": fig}, figdir, "dives-free-vs-fixed", "png", overwrite=True)]
+        figures[COMPARISON] = [p.name for p in save_figures(
+            {"durations": fig}, figdir, COMPARISON, "png", overwrite=True)]
     trims = {}
     if "dives" in fam:
         with __import__("h5py").File(fam["dives"]["file"], "r") as h5:
@@ -623,21 +636,22 @@ FIGURE_CAPTION = {
 }
 CLAIM_FIGURES = {
     "dives-reach-depth": [("dives", "trajectory")],
-    "free-thrust-faster": [("free-vs-fixed", "durations")],
+    "free-thrust-faster": [(COMPARISON, "durations")],
     "dive-rate-bounds": [("dives", "controls")],
     "dive-max-thrust": [("dives", "controls")],
     "dive-controls-return": [("dives", "controls")],
     "alpha-longer": [("alpha", "trajectory")],
     "turns-reach-heading": [("turns", "trajectory")],
     "turns-3d": [("turns", "trajectory")],
-    "turns-roll-pitch": [("turns", "selected-euler"), ("turns", "euler")],
+    "turns-roll": [("turns", "selected-euler"), ("turns", "euler")],
+    "turns-pitch": [("turns", "selected-euler"), ("turns", "euler")],
     "turns-no-contact": [("turns", "selected-alpha_p"), ("turns", "alpha_p")],
-    "turns-alpha-much-lower": [],
+    "turns-alpha-much-lower": [("turns", "selected-alpha_p"), ("turns", "alpha_p")],
     "tracking-intercept": [("tracking", "trajectory")],
-    "tracking-3d": [],
+    "tracking-3d": [("tracking", "trajectory")],
     "tracking-duration": [("tracking", "summary")],
     "tracking-thrust": [("tracking", "selected-controls"), ("tracking", "controls")],
-    "tracking-early-controls": [],
+    "tracking-early-controls": [("tracking", "selected-controls"), ("tracking", "controls")],
     "tracking-no-contact": [("tracking", "selected-alpha_p"), ("tracking", "alpha_p")],
 }
 
@@ -653,7 +667,7 @@ def _claim_image(cid, role_stem, figures):
 
 def render_markdown(sweeps, data, fam, runs, figures, claims, wall, command_line):
     role_stem = {role: stem for stem, _, _, role in reversed(sweeps)}
-    role_stem["free-vs-fixed"] = "free-vs-fixed"
+    role_stem[COMPARISON] = COMPARISON
     n_agree = sum(c["verdict"] == AGREES for c in claims)
     n_diff = sum(c["verdict"] == DIFFERS for c in claims)
     n_not = sum(c["verdict"] == NOT_RUN for c in claims)
@@ -721,7 +735,7 @@ def render_markdown(sweeps, data, fam, runs, figures, claims, wall, command_line
             key = fname.rsplit(".", 1)[0][len(stem) + 1:]
             L += [f"{stem}: {FIGURE_CAPTION.get(key, key)}", "", _img(fname, f"{stem} {key}"),
                   ""]
-    if "free-vs-fixed" in figures:
+    if COMPARISON in figures:
         L += ["## Free vs fixed thrust (Fig. 8)", "",
-              _img(figures["free-vs-fixed"][0], "durations, free vs fixed thrust"), ""]
+              _img(figures[COMPARISON][0], "durations, free vs fixed thrust"), ""]
     return "\n".join(L) + "\n"
