@@ -322,7 +322,10 @@ def test_report_refuses_to_overwrite_and_resumes(report):
     assert res.exit_code == 0, res.output
     assert "reused" in res.output
     assert (out / "dives.h5").stat().st_mtime_ns == before  # not solved again
-    assert "reused (--resume)" in (out / "report.md").read_text()
+    fam_row = [ln for ln in (out / "report.md").read_text().splitlines()
+               if ln.startswith("| dives | dive")][0]
+    assert "earlier run; reused" in fam_row  # the wall time measured by the first run
+    assert "figures up to date" in res.output
     res = cli("report", "-o", d / "none", "--sweeps", d / "no-such-folder")
     assert res.exit_code == 2 and "supercav: error:" in res.output
 
