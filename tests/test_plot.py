@@ -145,6 +145,8 @@ def test_dive_figures_plot_the_stored_data(files):
     ax, line = one(fig, f"{name}:q")
     np.testing.assert_allclose(line.get_ydata(), np.degrees(q))
     assert "[deg/s]" in ax.get_ylabel() and "time [s]" in ax.get_xlabel()
+    ax, line = one(fig, f"{name}:v")  # planar dive: v is zero, shown as zero (no offset)
+    assert np.max(np.abs(line.get_ydata())) < 1e-9 and ax.get_ylim() == (-1.0, 1.0)
 
     fig = F.figure_euler([data])
     _, line = one(fig, f"{name}:theta")

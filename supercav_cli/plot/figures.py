@@ -91,6 +91,16 @@ def _key(cases, fig, axes):
             cases[0]["parameter"], ""), shrink=0.8)
 
 
+def _flat_axis(ax, floor=1e-6):
+    """An axis whose data are all zero up to round-off (e.g. the lateral states of a planar
+    dive, ~1e-17) would show the round-off magnified; show it as the zero it is."""
+    values = [np.asarray(line.get_ydata(), float) for line in ax.get_lines() if line.get_gid()
+              and not line.get_gid().startswith(("bound:", "critical:"))]
+    if values and max(np.max(np.abs(v)) if v.size else 0.0 for v in values) < floor:
+        ax.set_ylim(-1.0, 1.0)
+        ax.ticklabel_format(axis="y", useOffset=False, style="plain")
+
+
 def _bound_lines(ax, lo, hi, scale, name):
     for value, side in ((lo, "min"), (hi, "max")):
         if value is not None and np.isfinite(value):
@@ -227,6 +237,7 @@ def figure_velocities(cases):
             line.set_gid(f"{_case_key(c)}:{name}")
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
+        _flat_axis(ax)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
     fig.suptitle(_title(cases, "Body velocities and rates"))
@@ -250,6 +261,7 @@ def figure_euler(cases):
             line.set_gid(f"{_case_key(c)}:{name}")
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
+        _flat_axis(ax)
     ax = axes.flat[3]
     for c, col in zip(cases, colors):
         line, = ax.plot(c["time"], c["outputs"]["depth"], color=col, lw=1.5)
@@ -262,6 +274,19 @@ def figure_euler(cases):
     fig.suptitle(_title(cases, "Euler angles (3-2-1) and depth"))
     _key(cases, fig, axes)
     return fig
+
+
+def _no_contact_margin(case):
+    """The clearance the maneuver imposes on h_p (m), or None if it imposes none."""
+    import yaml
+
+    try:
+        nc = (yaml.safe_load(case.get("maneuver_config") or "") or {}).get("no_contact") or {}
+    except (yaml.YAMLError, AttributeError):
+        return None
+    if not nc.get("enabled") or nc.get("kind", "clearance") != "clearance":
+        return None
+    return float(nc.get("margin") or 0.0)
 
 
 def figure_alpha_p(cases):
@@ -287,6 +312,13 @@ def figure_alpha_p(cases):
     ax.grid(True, alpha=0.3)
     line = ax2.axhline(0.0, color="k", ls=":", lw=1.5)
     line.set_gid("critical:h_p")
+    margin = _no_contact_margin(cases[0])
+    if margin is not None:
+        line = ax2.axhline(-margin * 1e3, color="0.35", ls="--", lw=1.0)
+        line.set_gid("bound:h_p:max")
+        ax2.annotate(f"no-contact constraint h_p <= -{margin * 1e3:g} mm", xy=(0.01, -margin * 1e3),
+                     xycoords=("axes fraction", "data"), xytext=(0, 4),
+                     textcoords="offset points", fontsize="small")
     ax2.set_ylabel("transom immersion h_p [mm]\n(> 0: contact)")
     ax2.set_xlabel("time [s]")
     ax2.grid(True, alpha=0.3)

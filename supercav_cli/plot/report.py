@@ -155,12 +155,17 @@ def saturation_time_fraction(c, level=SATURATED):
 
 
 def no_contact_imposed(c):
+    """(enabled, description) of the maneuver's no-contact constraint."""
     try:
         man = yaml.safe_load(c["maneuver_config"]) or {}
     except yaml.YAMLError:
-        return False, 0.0
+        return False, ""
     nc = man.get("no_contact") or {}
-    return bool(nc.get("enabled")), float(nc.get("margin") or 0.0)
+    if nc.get("kind", "clearance") == "clearance":
+        text = f"h_p <= -{float(nc.get('margin') or 0.0) * 100:g} cm"
+    else:
+        text = f"alpha_p <= critical - {float(nc.get('margin_deg') or 0.0):g} deg"
+    return bool(nc.get("enabled")), text
 
 
 def trim_controls(config_yaml):
@@ -414,9 +419,9 @@ def check_claims(fam, trims):
 def _imposed_note(cases):
     imposed = [no_contact_imposed(c) for c in cases]
     if all(i for i, _ in imposed):
-        margin = min(m for _, m in imposed)
-        return (f"imposed: the shipped maneuvers constrain h_p <= -{margin * 100:g} cm "
-                "(no_contact), which the paper did not; the paper found no contact without it")
+        kinds = sorted({t for _, t in imposed})
+        return (f"imposed: the maneuvers constrain {' or '.join(kinds)} (no_contact), which "
+                "the paper did not; the paper found no contact without it")
     if any(i for i, _ in imposed):
         return "imposed as a constraint (no_contact) in some of the maneuvers"
     return "not imposed: no no_contact constraint in these maneuvers"
