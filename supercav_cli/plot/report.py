@@ -168,6 +168,36 @@ def no_contact_imposed(c):
     return bool(nc.get("enabled")), text
 
 
+def depth_band_note(c):
+    """A note naming the depth path constraint of the maneuver, if it has one."""
+    try:
+        man = yaml.safe_load(c["maneuver_config"]) or {}
+    except yaml.YAMLError:
+        return ""
+    for p in man.get("path") or []:
+        if p.get("quantity") == "depth":
+            return (f"the maneuver keeps the depth within [{p.get('min')}, {p.get('max')}] m "
+                    "of the start (path constraint), which bounds the excursion")
+    return ""
+
+
+def riding_note(cs):
+    """Whether h_p sits on the no-contact clearance (the constraint is active)."""
+    try:
+        nc = (yaml.safe_load(cs[0]["maneuver_config"]) or {}).get("no_contact") or {}
+    except yaml.YAMLError:
+        return ""
+    if not nc.get("enabled") or nc.get("kind", "clearance") != "clearance":
+        return ""
+    margin_mm = float(nc.get("margin") or 0.0) * 1e3
+    hp = max(max_h_p_mm(c) for c in cs)
+    if abs(hp + margin_mm) < 0.5:
+        return (f"h_p reaches the no-contact clearance (max h_p = {hp:.2f} mm, constraint "
+                f"-{margin_mm:g} mm): the constraint is active, alpha_p is held just below the "
+                "critical angle")
+    return ""
+
+
 def trim_controls(config_yaml):
     """The trim the maneuvers start from, recomputed from the stored model config."""
     from supercav_cli import api
@@ -322,8 +352,7 @@ def check_claims(fam, trims):
             all(d >= THREE_D_DEPTH_M for d in dz),
             f"depth excursion {min(dz):.2f}-{max(dz):.2f} m "
             f"({sum(d >= THREE_D_DEPTH_M for d in dz)}/{len(dz)} turns >= {THREE_D_DEPTH_M:g} m)",
-            note="the shipped turn keeps the depth within +-10 m (path constraint), so the "
-                 "excursion cannot exceed 10 m"))
+            note=depth_band_note(cs[0])))
         roll = [peak_roll_deg(c) for c in cs]
         pitch = [pitch_excursion_deg(c) for c in cs]
         claims.append(claim(
@@ -360,8 +389,7 @@ def check_claims(fam, trims):
             "tracking-3d", "Fig. 16", "The optimal intercept trajectories are complex and "
             "three dimensional", f"every intercept leaves its start depth by >= "
             f"{THREE_D_DEPTH_M:g} m", all(d >= THREE_D_DEPTH_M for d in dz),
-            f"depth excursion {min(dz):.2f}-{max(dz):.2f} m", note="depth kept within +-10 m "
-            "by the shipped maneuver"))
+            f"depth excursion {min(dz):.2f}-{max(dz):.2f} m", note=depth_band_note(cs[0])))
         T = [c["solver"]["final_time"] for c in cs]
         claims.append(claim(
             "tracking-duration", "Fig. 17", "Maneuver duration versus initial relative angle "
@@ -441,8 +469,7 @@ def _contact_claims(role, figure, what, cs):
             f"peak alpha_p / critical <= {MUCH_LOWER:g} for every turn",
             max(ratio) <= MUCH_LOWER,
             f"peak alpha_p / critical = {min(ratio):.2f}-{max(ratio):.2f}",
-            note="the no-contact margin of the shipped maneuver lets alpha_p approach the "
-                 "critical angle"))
+            note=riding_note(cs)))
     return out
 
 
