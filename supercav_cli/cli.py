@@ -364,7 +364,8 @@ def report(
                                           "to run instead of the shipped paper sweeps "
                                           "(configs/sweeps/)."),
     resume: bool = typer.Option(False, help="Keep the sweeps already solved in the folder "
-                                "(complete unfinished ones) and redo the figures and report."),
+                                "(complete unfinished ones), redraw the figures that are out "
+                                "of date, rewrite the report."),
     overwrite: bool = typer.Option(False, help="Replace the content of an existing report "
                                    "folder."),
     quiet: bool = QuietOpt,
