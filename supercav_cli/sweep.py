@@ -300,16 +300,32 @@ def merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=False, 
     return {n: rows[n] for n in names}
 
 
-def _run_pool(workers, tasks):
-    """Chains on local spawned processes. On any exception (Ctrl-C, SIGTERM, a failing chain)
-    the workers are terminated at once instead of being waited for; they also die with this
-    process if it is killed (interrupt.worker_init)."""
+def new_pool(workers):
+    """Spawned worker processes for chains; they die with this process (worker_init)."""
     import multiprocessing
     import os
 
     ctx = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
                                initializer=interrupt.worker_init, initargs=(os.getpid(),))
+    # start every worker now, from this thread: PR_SET_PDEATHSIG (worker_init) kills a worker
+    # when the *thread* that started it ends, and the executor starts workers lazily in
+    # whichever thread submits (measured: the report's per-sweep threads lost their workers)
+    for future in [pool.submit(os.getpid) for _ in range(workers)]:
+        future.result()
+    return pool
+
+
+def terminate_pool(pool):
+    with interrupt.deferred():
+        _terminate_pool(pool)
+
+
+def _run_pool(workers, tasks):
+    """Chains on local spawned processes. On any exception (Ctrl-C, SIGTERM, a failing chain)
+    the workers are terminated at once instead of being waited for; they also die with this
+    process if it is killed (interrupt.worker_init)."""
+    pool = new_pool(workers)
     try:
         futures = [pool.submit(run_chain, *task) for task in tasks]
         for future in futures:
@@ -353,11 +369,13 @@ def _saved_after_interrupt(collect, output, sweep):
 
 
 def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overwrite=False,
-              command_line="", on_case=None, resolved=None, extra=None):
+              command_line="", on_case=None, resolved=None, extra=None, pool=None):
     """Run (or complete) a sweep; returns {case: summary row} of the whole output.
 
     ``resolved`` ({config, maneuver} YAML texts) replaces the configs the sweep file names
-    (supercav rerun); ``extra`` are further root attributes of the output."""
+    (supercav rerun); ``extra`` are further root attributes of the output. ``pool`` (see
+    new_pool) runs the chains on worker processes shared with other sweeps: its owner
+    terminates it on failure."""
     sweep, sweep_path = load_sweep(sweep_path)
     check_sweep(sweep, sweep_path)  # every input error before anything is written
     output = Path(output)
@@ -425,6 +443,11 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
                     with interrupt.deferred():
                         client.cancel(futures)
                     raise
+        elif pool is not None:
+            futures = [pool.submit(run_chain, str(sweep_path), i, str(parts_dir), None,
+                                   resolved) for i in pending]
+            for future in futures:
+                future.result()
         elif workers > 1 and len(pending) > 1:
             _run_pool(workers, [(str(sweep_path), i, str(parts_dir), None, resolved)
                                 for i in pending])

@@ -526,6 +526,19 @@ def _atomic_text(path, text):
             os.unlink(tmp)
 
 
+def draw_family(h5_path, figdir, stem, data=None):
+    """Write the family figures of one sweep file as PNG; returns their file names. Runs in
+    the report's process or in a worker process (hence paths, not objects)."""
+    data = data if data is not None else read_result(Path(h5_path))
+    figs = family_figures(data)
+    return [p.name for p in save_figures(figs, Path(figdir), stem, "png", overwrite=True)]
+
+
+# relative cost of the shipped sweeps (measured wall times, s), to queue long chains first
+SWEEP_COST = {"tracking": 22.0, "turns": 20.0, "dive-alpha": 3.7, "dives-fixed-thrust": 3.4,
+              "dives": 2.7}
+
+
 def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False,
                command_line="", progress=None):
     """Run the sweeps into ``outdir``, write the figures and report.md; returns a dict
@@ -555,6 +568,7 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
     except ValueError:
         timings = {}
     runs = {}
+    todo = []
     for stem, path, sweep, role in sweeps:
         out = outdir / f"{stem}.h5"
         done = read_cases(out) if resume else {}
@@ -565,24 +579,61 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
             continue
         say(f"{stem}: {len(sweep.cases())} {sweep.family} cases, {len(sweep.chains)} chains, "
             f"{workers} worker{'s' if workers > 1 else ''}")
+        todo.append((stem, path, out))
 
+    drawn = {}  # stem -> future of its figure names (shared pool only)
+
+    def one(stem, path, out, pool=None):
         def on_case(name, row, stem=stem):
             say(f"  {stem} {name} {row['value']:g}: "
                 f"{'ok' if row['converged'] else 'FAILED'} T = {row['duration_s']:.3f} s, "
                 f"{row['solve_time_s']:.1f} s")
 
         _, wall = run_sweep(path, out, workers, None, resume, overwrite and not resume,
-                            command_line, on_case)
-        runs[stem] = wall
-        timings[stem] = {"wall_time_s": wall, "workers": workers, "resumed": bool(resume)}
-        _atomic_text(timings_path, json.dumps(timings, indent=2))
+                            command_line, on_case, pool=pool)
         say(f"{stem}: {wall:.1f} s")
+        if pool is not None:  # its figures while the other sweeps still run (~3 s each)
+            drawn[stem] = pool.submit(draw_family, str(out), str(figdir), stem)
+        return wall
+
+    if workers > 1 and len(todo) > 1:
+        # all sweeps' chains on one pool, so that a worker never idles while another sweep's
+        # long chain runs (measured: 51 s of sweeps one after the other, see wall_times.json).
+        # Each sweep is merged by its own thread; the work is in the worker processes.
+        from concurrent.futures import ThreadPoolExecutor
+
+        from supercav_cli.sweep import new_pool, terminate_pool
+
+        pool = new_pool(workers)
+        try:
+            with ThreadPoolExecutor(max_workers=len(todo)) as threads:
+                # the longest families first: their chains are queued before the short ones
+                order = sorted(todo, key=lambda t: -SWEEP_COST.get(t[0], 0))
+                walls = {t[0]: threads.submit(one, *t, pool=pool) for t in order}
+                for stem, future in walls.items():
+                    runs[stem] = future.result()
+            for future in drawn.values():
+                future.result()
+        except BaseException:
+            terminate_pool(pool)
+            raise
+        pool.shutdown(wait=True)
+    else:
+        for stem, path, out in todo:
+            runs[stem] = one(stem, path, out)
+    for stem, _, _ in todo:
+        timings[stem] = {"wall_time_s": runs[stem], "workers": workers,
+                         "resumed": bool(resume), "shared_pool": workers > 1 and len(todo) > 1}
+    _atomic_text(timings_path, json.dumps(timings, indent=2))
 
     data, fam, figures = {}, {}, {}
     for stem, path, sweep, role in sweeps:
         d = read_result(outdir / f"{stem}.h5")
         data[stem] = d
         fam.setdefault(role, d)
+        if stem in drawn:  # drawn by a worker process while other sweeps were running
+            figures[stem] = drawn[stem].result()
+            continue
         names = family_figure_names(d)
         paths = [figdir / f"{stem}-{n}.png" for n in names]
         if runs[stem] is None and _up_to_date(paths, outdir / f"{stem}.h5"):
@@ -590,8 +641,7 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
             figures[stem] = [p.name for p in paths]
             continue
         say(f"{stem}: drawing {len(names)} figures")
-        figs = family_figures(d)
-        figures[stem] = [p.name for p in save_figures(figs, figdir, stem, "png", overwrite=True)]
+        figures[stem] = draw_family(outdir / f"{stem}.h5", figdir, stem, d)
     if "dives" in fam and "dives_fixed" in fam:
         fig = F.figure_duration_comparison([("free thrust", fam["dives"]),
                                             ("thrust fixed at 0.5 T_max", fam["dives_fixed"])])
