@@ -18,7 +18,25 @@ def main():
 
         sys.stderr.write(f"supercav: error: interrupted ({name}); no output was written\n")
         raise SystemExit(code) from None
-    cli_main()
+    try:
+        cli_main()
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    else:
+        code = 0
+    # Leave without the interpreter's finalization: the work is done and every file is
+    # closed, but finalization restores the default signal handlers before it joins worker
+    # pools and tears CasADi down, so a SIGTERM in that window killed a finished sweep with
+    # -15 instead of 0/143 (measured, --workers 2).
+    import os
+    import sys
+
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code)
 
 
 if __name__ == "__main__":
