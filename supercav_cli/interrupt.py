@@ -58,7 +58,13 @@ def note_written(path):
 
 
 def written():
-    return list(_written)
+    """The result files published so far, each once (a sweep's per-case part files, which
+    the sweep merges into its output, are left out)."""
+    out = []
+    for path in _written:
+        if path not in out and ".parts" not in path:
+            out.append(path)
+    return out
 
 
 def _handler(signum, frame):

@@ -212,8 +212,8 @@ def run_trial(root, target, sig, delay):
     if sig != signal.SIGKILL and target.startswith("sweep") and not finished:
         if kinds.get("s.h5") == "sweep":
             with h5py.File(root / "s.h5") as h5:
-                done = int(h5.attrs["cases_done"])
-            if done:
+                done, total = int(h5.attrs["cases_done"]), int(h5.attrs["cases_total"])
+            if 0 < done < total:  # something to resume (a complete sweep has nothing)
                 assert "--resume" in stderr, stderr
     return "finished" if finished else "killed"
 
