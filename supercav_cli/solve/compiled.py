@@ -15,6 +15,7 @@ found or the cache folder cannot be written; ``SUPERCAV_COMPILE=0`` turns it off
 
 import hashlib
 import os
+import platform
 import shutil
 import subprocess
 import tempfile
@@ -49,7 +50,9 @@ class Compiler:
 
     def key(self, function):
         digest = hashlib.sha256()
-        for part in (function.serialize(), ca.__version__, self.cc, " ".join(self.flags)):
+        # the machine too: a cache in a home folder shared by a cluster's different nodes
+        for part in (function.serialize(), ca.__version__, self.cc, " ".join(self.flags),
+                     platform.platform()):
             digest.update(part.encode())
         return digest.hexdigest()[:20]
 
