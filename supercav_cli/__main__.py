@@ -10,7 +10,7 @@ from supercav_cli import interrupt
 def main():
     interrupt.install()
     try:
-        from supercav_cli.cli import exit_interrupted, main as cli_main
+        from supercav_cli.cli import main as cli_main
     except (interrupt.Interrupted, KeyboardInterrupt) as exc:
         code = exc.exit_code if isinstance(exc, interrupt.Interrupted) else 130
         name = exc.name if isinstance(exc, interrupt.Interrupted) else "SIGINT"

@@ -144,7 +144,7 @@ def run_chain(sweep_path, chain_index, parts_dir, on_written=None, resolved=None
     names = [(n, v) for n, i, v in sweep.cases() if i == chain_index]
     written = []
     if sweep.parameter == "alpha":
-        runs, seed = [], None
+        seed = None
         for name, value in names:
             m = mcfg.model_copy(update={"cost": mcfg.cost.model_copy(update={"rate_weight": value})})
             run = _solve_safely(api, cfg, model, m, source, [m.target()], tr,

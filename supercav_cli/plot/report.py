@@ -569,7 +569,7 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
         timings = {}
     runs = {}
     todo = []
-    for stem, path, sweep, role in sweeps:
+    for stem, path, sweep, _ in sweeps:
         out = outdir / f"{stem}.h5"
         done = read_cases(out) if resume else {}
         if resume and len(done) == len(sweep.cases()) and all(r["converged"]
@@ -627,7 +627,7 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
     _atomic_text(timings_path, json.dumps(timings, indent=2))
 
     data, fam, figures = {}, {}, {}
-    for stem, path, sweep, role in sweeps:
+    for stem, _, _, role in sweeps:
         d = read_result(outdir / f"{stem}.h5")
         data[stem] = d
         fam.setdefault(role, d)
@@ -679,7 +679,7 @@ def _family_table(sweeps, data, runs, timings):
              "[s] | case wall time sum [s] | sweep wall time [s] | max position error [m] | "
              "max attitude error [deg] |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for stem, _, sweep, _ in sweeps:
+    for stem, _, _, _ in sweeps:
         d = data[stem]
         s = d["summary"]
         cases = d["cases"]

@@ -281,7 +281,6 @@ def _active(ctx, lbx, ubx, lbg, ubg, g, slices, labels, violated):
     nr = len(ctx.rated)
     if nr and "rate_upper" in slices:
         up = g[slices["rate_upper"]].reshape(-1, nr)
-        lo = g[slices["rate_lower"]].reshape(-1, nr)
         for c, i in enumerate(ctx.rated):
             lim = ocp.control_rate[i] * ctx.h_mid / ocp.control_scale[i]  # scaled, per column
             du = up[:, c] + lim  # (du - lim) + lim
