@@ -235,9 +235,7 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
     start = time.perf_counter()
     tr = trim_result or trim(cfg, model)
     family = FamilySolver(model, tr, mcfg, source)
-    man, solver, nodes, build_time = family.maneuver, family.solver, family.nodes, \
-        family.build_time
-    solve_at = family.solve_at
+    man, nodes = family.maneuver, family.nodes
     simulator = Simulator(model.dynamics, mcfg.verification.tol)  # one integrator per family
 
     c = mcfg.continuation
@@ -248,15 +246,15 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
         base = type("Seed", (), {"time": nodes * t_s, "states": y_s, "controls": u_s})()
     for target in values:
         t0 = time.perf_counter()
-        sol, stages, reached = continuation(solve_at, target, base_value, c.first_step, c.step,
-                                            c.min_step, on_stage, base=base)
+        sol, stages, reached = continuation(family.solve_at, target, base_value, c.first_step,
+                                            c.step, c.min_step, on_stage, base=base)
         check = verify(model.dynamics, sol.time, sol.states, sol.controls,
                        simulator=simulator)
         run = ManeuverRun(mcfg.family, man.parameter_name, man.parameter_unit, target, reached,
                           sol, stages, check, tr, mcfg,
-                          time.perf_counter() - (start if not runs else t0), build_time)
+                          time.perf_counter() - (start if not runs else t0), family.build_time)
         if not run.converged:
-            run.extra["diagnostics"] = diagnose_run(solver, sol, check, mcfg)
+            run.extra["diagnostics"] = diagnose_run(family.solver, sol, check, mcfg)
             exc = ManeuverNotConverged(
                 f"{mcfg.family} to {man.parameter_name} {target:g} {man.parameter_unit} not "
                 f"found: the last step ({stages[-1].value:g} {man.parameter_unit}) ended with "
@@ -394,21 +392,6 @@ class StoredRun:
     version: str
 
 
-def open_result(path):
-    """An HDF5 file opened for reading; ConfigError (exit 2) when it is missing or is not
-    HDF5."""
-    import h5py
-
-    from supercav_cli.config.loader import ConfigError
-
-    try:
-        return h5py.File(path, "r")
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: file not found") from None
-    except OSError:
-        raise ConfigError(f"{path}: not a readable HDF5 file") from None
-
-
 def load_stored_run(path):
     """The stored, fully resolved configs of a trim or maneuver file (not the paths named in
     its command line, which may have moved). ConfigError for anything else."""
@@ -416,7 +399,7 @@ def load_stored_run(path):
                                             model_config_from_yaml)
 
     path = Path(path)
-    with open_result(path) as h5:
+    with hdf5.open_result(path) as h5:
         attrs = dict(h5.attrs)
     kind = str(attrs.get("kind", ""))
     if "config" not in attrs or kind not in ("trim", "dive", "turn", "track", "sweep"):
@@ -442,7 +425,7 @@ def verify_file(path, tol=1e-9):
     from supercav_cli.config.loader import ConfigError, model_config_from_yaml
 
     path = Path(path)
-    with open_result(path) as h5:
+    with hdf5.open_result(path) as h5:
         if "config" not in h5.attrs or "states" not in h5:
             raise ConfigError(f"{path}: not a supercav result file (no config or states)")
         cfg = model_config_from_yaml(h5.attrs["config"], f"{path}[config]")

@@ -219,3 +219,19 @@ def write_root_attrs(h5, kind, command_line, config_yaml, status, converged, ext
 def write_attrs(group, values):
     for key, value in values.items():
         group.attrs[key] = value
+
+
+def open_result(path):
+    """A result file opened for reading; ConfigError (exit 2) when it is missing, a folder or
+    not HDF5."""
+    from supercav_cli.config.loader import ConfigError
+
+    path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"{path}: is a folder, expected a supercav HDF5 file")
+    try:
+        return h5py.File(path, "r")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: file not found") from None
+    except OSError:
+        raise ConfigError(f"{path}: not a readable HDF5 file") from None

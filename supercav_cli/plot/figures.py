@@ -68,6 +68,15 @@ def _colors(cases):
     return colors, (norm, cmap)
 
 
+
+def _case_lines(ax, cases, colors, name, values, x=None, lw=1.5, **kw):
+    """One line per case, ``values(case)`` against its time (or ``x(case)``), tagged
+    "<case>:<name>" so that tests can read the plotted data back."""
+    for c, col in zip(cases, colors):
+        line, = ax.plot(c["time"] if x is None else x(c), values(c), color=col, lw=lw, **kw)
+        line.set_gid(f"{_case_key(c)}:{name}")
+
+
 def _case_key(case):
     return case.get("name") or "case"
 
@@ -119,10 +128,8 @@ def figure_trajectory(cases):
     if family == "dive":
         fig = new_figure(10, 5)
         ax = fig.add_subplot()
-        for c, col in zip(cases, colors):
-            s = c["states"]
-            line, = ax.plot(s["x"], -s["z"], color=col, lw=1.8)
-            line.set_gid(f"{_case_key(c)}:depth")
+        _case_lines(ax, cases, colors, "depth", lambda c: -c["states"]["z"],
+                    x=lambda c: c["states"]["x"], lw=1.8)
         ax.set_xlabel("horizontal distance x [m]")
         ax.set_ylabel("depth [m] (positive down)")
         ax.invert_yaxis()
@@ -197,11 +204,11 @@ def figure_controls(cases):
     for k, name in enumerate(names):
         ax = axes.flat[k]
         scale, unit = _control_scale(name)
-        for c, col in zip(cases, colors):
-            u = c["controls"][name]
-            y = np.append(u, u[-1]) * scale  # value i holds on [t_i, t_i+1)
-            line, = ax.plot(c["time"], y, color=col, lw=1.5, drawstyle="steps-post")
-            line.set_gid(f"{_case_key(c)}:{name}")
+        # value i holds on [t_i, t_i+1)
+        _case_lines(ax, cases, colors, name,
+                    lambda c, name=name, scale=scale: np.append(
+                        c["controls"][name], c["controls"][name][-1]) * scale,
+                    drawstyle="steps-post")
         lo, hi = cases[0]["bounds"].get(name, (None, None))
         _bound_lines(ax, lo, hi, scale, name)
         fixed = "" if name not in cases[0]["fixed"] else " (held fixed)"
@@ -232,9 +239,8 @@ def figure_velocities(cases):
             ("q", "pitch rate q [deg/s]", np.degrees(1.0)),
             ("r", "yaw rate r [deg/s]", np.degrees(1.0))]
     for ax, (name, label, scale) in zip(axes.flat, spec):
-        for c, col in zip(cases, colors):
-            line, = ax.plot(c["time"], c["states"][name] * scale, color=col, lw=1.5)
-            line.set_gid(f"{_case_key(c)}:{name}")
+        _case_lines(ax, cases, colors, name,
+                    lambda c, name=name, scale=scale: c["states"][name] * scale)
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
         _flat_axis(ax)
@@ -253,19 +259,14 @@ def figure_euler(cases):
     spec = [("psi", "heading psi [deg]"), ("theta", "pitch theta [deg] (+ = nose down)"),
             ("phi", "roll phi [deg]")]
     for ax, (name, label) in zip(axes.flat, spec):
-        for c, col in zip(cases, colors):
-            y = c["outputs"][name]
-            if name == "psi":
-                y = np.unwrap(y)
-            line, = ax.plot(c["time"], np.degrees(y), color=col, lw=1.5)
-            line.set_gid(f"{_case_key(c)}:{name}")
+        unwrap = np.unwrap if name == "psi" else (lambda y: y)
+        _case_lines(ax, cases, colors, name,
+                    lambda c, name=name, unwrap=unwrap: np.degrees(unwrap(c["outputs"][name])))
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
         _flat_axis(ax)
     ax = axes.flat[3]
-    for c, col in zip(cases, colors):
-        line, = ax.plot(c["time"], c["outputs"]["depth"], color=col, lw=1.5)
-        line.set_gid(f"{_case_key(c)}:depth")
+    _case_lines(ax, cases, colors, "depth", lambda c: c["outputs"]["depth"])
     ax.set_ylabel("depth [m] (positive down)")
     ax.invert_yaxis()
     ax.grid(True, alpha=0.3)
@@ -295,12 +296,9 @@ def figure_alpha_p(cases):
     fig = new_figure(11, 6.5)
     ax, ax2 = fig.subplots(2, 1, sharex=True)
     colors, _ = _colors(cases)
-    for c, col in zip(cases, colors):
-        line, = ax.plot(c["time"], np.degrees(np.abs(c["outputs"]["alpha_p"])), color=col,
-                        lw=1.5)
-        line.set_gid(f"{_case_key(c)}:alpha_p")
-        line, = ax2.plot(c["time"], c["outputs"]["h_p"] * 1e3, color=col, lw=1.5)
-        line.set_gid(f"{_case_key(c)}:h_p")
+    _case_lines(ax, cases, colors, "alpha_p",
+                lambda c: np.degrees(np.abs(c["outputs"]["alpha_p"])))
+    _case_lines(ax2, cases, colors, "h_p", lambda c: c["outputs"]["h_p"] * 1e3)
     crit = float(np.degrees(cases[0]["outputs"]["alpha_p_critical"][0]))
     line = ax.axhline(crit, color="k", ls=":", lw=1.5)
     line.set_gid("critical:alpha_p")
@@ -337,9 +335,7 @@ def figure_immersions(cases):
     colors, _ = _colors(cases)
     for k, name in enumerate(names):
         ax = axes.flat[k]
-        for c, col in zip(cases, colors):
-            line, = ax.plot(c["time"], c["outputs"][name], color=col, lw=1.5)
-            line.set_gid(f"{_case_key(c)}:{name}")
+        _case_lines(ax, cases, colors, name, lambda c, name=name: c["outputs"][name])
         ax.set_title(name.replace("immersion_", "").replace("_", " "), fontsize="medium")
         ax.set_ylabel("immersion [-]")
         ax.set_ylim(-0.03, 1.03)  # 0: inside the cavity, 1: fully wetted

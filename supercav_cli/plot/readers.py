@@ -23,6 +23,7 @@ import numpy as np
 import yaml
 
 from supercav_cli.config.loader import ConfigError
+from supercav_cli.io.hdf5 import open_result
 
 FAMILIES = ("dive", "turn", "track")
 PARAMETER_UNIT = {"depth": "m", "heading": "deg", "angle": "deg", "alpha": "1"}
@@ -130,18 +131,6 @@ def read_maneuver_group(g, config_yaml, name=""):
     return data
 
 
-def _open(path):
-    path = Path(path)
-    if path.is_dir():
-        raise ConfigError(f"{path}: is a folder, expected a supercav HDF5 file")
-    try:
-        return h5py.File(path, "r")
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: file not found") from None
-    except OSError:
-        raise ConfigError(f"{path}: not a readable HDF5 file") from None
-
-
 def read_result(path):
     """A maneuver or sweep file -> dict with "kind" = "maneuver" or "sweep"."""
     path = Path(path)
@@ -152,7 +141,7 @@ def read_result(path):
 
 
 def _read_result(path):
-    with _open(path) as h5:
+    with open_result(path) as h5:
         kind = _plain(h5.attrs.get("kind", ""))
         if "supercav_version" not in h5.attrs or not kind:
             raise ConfigError(f"{path}: not a supercav result file (no supercav_version/kind)")

@@ -374,8 +374,7 @@ def track(model, trim, mcfg, source):
         # as for turns: the previous intercept stretched in time by the ratio of the first
         # guesses' durations, then as it is (bounded budget). Measured: from the unstretched
         # 80 deg intercept, the 90 deg step drove T to 36 s and ran into the wall-time limit.
-        stretch = first_guess(np.linspace(0, 1, 41), new)[0] / \
-            first_guess(np.linspace(0, 1, 41), old)[0] if old > 0 else 1.0
+        stretch = guess_duration(new) / guess_duration(old) if old > 0 else 1.0
         return [(times[-1] * stretch, states, controls), (times[-1], states, controls)]
 
     def first_guess(nodes, angle_deg):
@@ -393,6 +392,9 @@ def track(model, trim, mcfg, source):
             if best is None or miss < best[0]:
                 best = (miss, guess)
         return best[1]
+
+    def guess_duration(angle_deg):
+        return first_guess(np.linspace(0.0, 1.0, 41), angle_deg)[0]  # a coarse grid will do
 
     set_angle(mcfg.track.angle_deg)
     return Maneuver(ocp, set_angle, adapt, "angle", "deg", first_guess)

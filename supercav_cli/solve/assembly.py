@@ -116,15 +116,17 @@ def _pair_weights(index, local_i, local_j):
 
 
 def assemble(constraints, costs, nx, n_params, compiler=None):
-    """CasADi functions of the NLP: f, g, grad_f, jac_g, hess_lag (IPOPT's signatures) and
-    cost_terms (the unweighted cost blocks); also the constraint groups as (name, rows).
+    """(functions, nlp, groups): CasADi functions of the NLP (f, g, grad_f, jac_g, hess_lag in
+    IPOPT's signatures, cost_terms: the unweighted cost blocks), the NLP dict {x, p, f, g}
+    and the constraint groups as (name, rows).
     ``compiler`` (solve/compiled.py) turns block functions into compiled ones; None keeps
     them interpreted."""
     compile_fn = compiler or (lambda f: f)
     x, p = ca.MX.sym("x", nx), ca.MX.sym("p", n_params)
+    local = {id(b): _local_inputs(b, x) for b in constraints + costs}  # one gather each
     g_parts, groups, offsets, start = [], [], [], 0
     for b in constraints:
-        z, c = _local_inputs(b, x)
+        z, c = local[id(b)]
         # g stays interpreted: CasADi's IPOPT interface differentiates the NLP graph once
         # (for the parameters' multipliers), which it cannot do through compiled code
         out = _mapped(b.function, b.reps)(z, c, p)
@@ -141,7 +143,7 @@ def assemble(constraints, costs, nx, n_params, compiler=None):
     hess = _Scatter(nx, nx, triu=True)
     for b, off in zip(constraints, offsets):
         (fj, jr, jc), second = _derivatives(b, compile_fn)
-        z, c = _local_inputs(b, x)
+        z, c = local[id(b)]
         reps = np.arange(b.reps)[None, :]
         rows = np.broadcast_to(off + jr[:, None] + (0 if b.reduce else b.rows * reps),
                                (len(jr), b.reps))
@@ -156,7 +158,7 @@ def assemble(constraints, costs, nx, n_params, compiler=None):
                      _pair_weights(b.index, hr, hc))
     for b in costs:
         (fj, jr, jc), second = _derivatives(b, compile_fn)
-        z, c = _local_inputs(b, x)
+        z, c = local[id(b)]
         w = p[b.weight]
         term = ca.sum2(_mapped(b.function, b.reps)(z, c, p))
         terms.append(term)
@@ -180,6 +182,5 @@ def assemble(constraints, costs, nx, n_params, compiler=None):
         "hess_lag": ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [hess.matrix()],
                                 ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"]),
         "cost_terms": ca.Function("cost_terms", [x, p], terms),
-        "nlp": {"x": x, "p": p, "f": f, "g": g},
     }
-    return functions, groups
+    return functions, {"x": x, "p": p, "f": f, "g": g}, groups

@@ -91,9 +91,8 @@ class TranscribedProblem:
         # so that an alpha study re-solves instead of rebuilding
         self.n_params = self.n_user_params + 2
         constraints, costs = self._blocks()
-        self.functions, self.groups = assemble(constraints, costs, self.layout.size,
-                                               self.n_params, compiler)
-        self.nlp = self.functions.pop("nlp")
+        self.functions, self.nlp, self.groups = assemble(constraints, costs, self.layout.size,
+                                                         self.n_params, compiler)
         self.cost_terms = self.functions["cost_terms"]  # (x, p) -> (T^2, rate integral)
 
     def params(self):
