@@ -285,10 +285,10 @@ class FamilySolver:
             solver.problem.ocp = man.ocp
         return True
 
-    def _build(self, transcription, mesh, final=True, memory_map=None):
+    def _build(self, transcription, mesh, final=True, memory_map=None, quasi_steady=False):
         """``final``: a solve of the maneuver's transcription from the continuation's
         solution; with a separate continuation transcription it gets solver.final's IPOPT
-        settings (solve/ipopt.py)."""
+        settings (solve/ipopt.py). ``quasi_steady``: without the cavity's memory."""
         mcfg = self.mcfg
         separate = mcfg.continuation.transcription is not None or \
             mcfg.continuation.intervals is not None
@@ -296,7 +296,8 @@ class FamilySolver:
             mcfg.solver.model_dump(exclude={"final"})
         return OcpSolver(self.maneuver.ocp, mesh, transcription.scheme, options,
                          time_scale=mcfg.final_time.guess, compiler=self.compiler,
-                         controls=transcription.control_layout, memory_map=memory_map)
+                         controls=transcription.control_layout, memory_map=memory_map,
+                         memory=not quasi_steady)
 
     def _memory_map(self, mesh, guess):
         """Where the delayed cavity's queries of ``guess`` fall on ``mesh`` (solve/memory.py),
@@ -339,6 +340,22 @@ class FamilySolver:
         sol.nlp.iterations, sol.nlp.wall_time = spent
         return sol
 
+    def _quasi_steady_first(self, mesh, guess):
+        """(start, (iterations, time)): the quasi-steady problem solved on ``mesh`` from
+        ``guess`` (the continuation's solution, on its own grid and scheme), so that the
+        delayed cavity starts from an optimum of the same transcription, where it differs
+        only by the memory. Measured on the 90 deg intercept: from the continuation's
+        midpoint solution directly, the delayed NLP did not converge in 1000 iterations
+        (250 ms each) and the homotopy's blend 0 (the quasi-steady dynamics in the delayed
+        NLP) not in 929. The quasi-steady NLP costs a tenth per iteration. A failed
+        quasi-steady solve leaves ``guess`` as it was."""
+        key = ("quasi-steady", mesh.nodes.tobytes(), mesh.degrees.tobytes())
+        if key not in self._solvers:
+            self._solvers[key] = self._build(self.mcfg.transcription, mesh, quasi_steady=True)
+        solution = self._solvers[key].solve(guess)
+        spent = (solution.nlp.iterations, solution.nlp.wall_time)
+        return (solution.trajectory if solution.success else guess), spent
+
     def solver_on(self, mesh, guess=None):
         """The maneuver's transcription on ``mesh``, built once per mesh (and, with the
         delayed cavity, per map of the guess's queries)."""
@@ -355,9 +372,15 @@ class FamilySolver:
         the delayed cavity, solved again on the solution's own map of the queries while they
         moved out of theirs (solve/memory.map_fits; at most MEMORY_RESOLVES times)."""
         solver = self.solver_on(mesh, guess)
+        before = (0, 0.0)  # the quasi-steady solve's iterations and time
+        if solver.problem.memory_map is not None:
+            guess, before = self._quasi_steady_first(mesh, guess)
+            solver = self.solver_on(mesh, guess)
         solution = solver.solve(guess)
         if not solution.success and self.maneuver.ocp.memory is not None:
             solution = self._blend_in_memory(solver, guess)
+        solution.nlp.iterations += before[0]
+        solution.nlp.wall_time += before[1]
         for _ in range(MEMORY_RESOLVES):
             used = solver.problem.memory_map
             if used is None or not solution.success:

@@ -30,20 +30,10 @@ import casadi as ca
 import numpy as np
 
 from supercav_cli.model import fins, planing
+from supercav_cli.model.rotation import rotation_matrices
 from supercav_cli.model.states import STATE
 
 VEL, RATE, POS, ATT = STATE.slices("velocity", "rate", "position", "attitude")
-
-
-def rotation_matrices(q):
-    """R(q) (body to inertial) for quaternion rows q (N, 4): (N, 3, 3)."""
-    q = np.asarray(q, float) / np.linalg.norm(q, axis=1, keepdims=True)
-    w, x, y, z = q.T
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
 
 
 def body_point(states, r_body):

@@ -5,6 +5,7 @@ to inertial components. The inertial triad has e3 pointing up.
 """
 
 import casadi as ca
+import numpy as np
 
 
 def skew(a):
@@ -53,3 +54,15 @@ def euler_321(q4):
     theta = ca.asin(ca.fmin(ca.fmax(sin_theta, -1), 1))
     phi = ca.atan2(2 * (q0 * q1 + q2 * q3), 1 - 2 * (q1**2 + q2**2))
     return psi, theta, phi
+
+
+def rotation_matrices(q4):
+    """The numpy twin of rotation_matrix for rows of quaternions (N, 4), normalized here:
+    R (N, 3, 3), body to inertial (what numeric post-processing of stored plans reads)."""
+    q = np.asarray(q4, float) / np.linalg.norm(q4, axis=1, keepdims=True)
+    w, x, y, z = q.T
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)

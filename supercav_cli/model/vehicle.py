@@ -247,14 +247,13 @@ class VehicleModel:
             ages = self.delays(y)
             for k, name in enumerate(self.MEMORY_STATIONS):
                 cavity_at[name] = self.virtual_cavitator(y, delayed[k], ages[k])
-        out["immersion"], out["fin_alpha"] = [], []
+        out["immersion"] = []
         for fin in self.fins:
             dbar = fins.fin_immersion(fin, *cavity_at["fins"])
-            force, point, alpha = fins.fin_force(fin, self.fin_deflection(fin, u), v, omega, dbar,
-                                                 self.rho, self.fin_coefficients)
+            force, point, _ = fins.fin_force(fin, self.fin_deflection(fin, u), v, omega, dbar,
+                                             self.rho, self.fin_coefficients)
             add(fin.name, force, point)
             out["immersion"].append(dbar)
-            out["fin_alpha"].append(alpha)
 
         pl = self.planing
         r_pt, axis_t, d_max_t, l_c_t = cavity_at["transom"]
@@ -296,7 +295,7 @@ class VehicleModel:
         outputs = self._outputs(ld)
         self.breakdown = ca.Function(
             "breakdown", [y, u], outputs, ["y", "u"],
-            ["forces", "moments", "immersion", "fin_alpha", "alpha_p", "h_p", "sigma",
+            ["forces", "moments", "immersion", "alpha_p", "h_p", "sigma",
              "cavity_pressure"])
         self.contact = ca.Function("contact", [y, u], [ld["alpha_p"], ld["h_p"]], ["y", "u"],
                                    ["alpha_p", "h_p"])
@@ -314,7 +313,7 @@ class VehicleModel:
         names = [f"m_{name}" for name in self.MEMORY_STATIONS]
         flat = hist
         ld = self.loads(y, u, hist)
-        names_out = ["forces", "moments", "immersion", "fin_alpha", "alpha_p", "h_p", "sigma",
+        names_out = ["forces", "moments", "immersion", "alpha_p", "h_p", "sigma",
                      "cavity_pressure"]
         self.memory = MemoryFunctions(
             dynamics=ca.Function("memory_dynamics", [y, u, *flat],
@@ -335,11 +334,11 @@ class VehicleModel:
 
     def _outputs(self, ld):
         """The breakdown's outputs from loads(): forces and moments (components x 3), fin
-        immersions and angles, alpha_p, h_p, sigma, p_c."""
+        immersions, alpha_p, h_p, sigma, p_c."""
         names = list(ld["force"])
         return [ca.horzcat(*[ld["force"][n] for n in names]).T,
                 ca.horzcat(*[ld["moment"][n] for n in names]).T,
-                ca.vertcat(*ld["immersion"]), ca.vertcat(*ld["fin_alpha"]),
+                ca.vertcat(*ld["immersion"]),
                 ld["alpha_p"], ld["h_p"], ld["sigma"], ld["cavity_pressure"]]
 
     def evaluate(self, y, u):

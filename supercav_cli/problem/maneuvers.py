@@ -13,6 +13,7 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
+from supercav_cli.model.rotation import rotation_matrices
 from supercav_cli.model.states import STATE
 from supercav_cli.problem.errors import ProblemError
 from supercav_cli.problem.ocp import Constraint, EventConstraint, Memory, OptimalControlProblem
@@ -82,14 +83,6 @@ def _quaternions_321(psi, theta, phi):
                             cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
 
 
-def _rotate(q, v):
-    """R(q) v for quaternion rows q (N, 4) and one body vector v: v + 2 q0 (w x v) +
-    2 w x (w x v) with w the vector part."""
-    q0, w = q[:, :1], q[:, 1:]
-    wv = np.cross(w, v)
-    return v + 2 * q0 * wv + 2 * np.cross(w, wv)
-
-
 def attitude_path_guess(trim, nodes, t_final, d_psi=0.0, d_theta=0.0, phi=0.0):
     """A kinematically consistent first guess: the trim body velocities flown along an
     attitude history (3-2-1 angles added to the trim's, arrays over the nodes).
@@ -108,7 +101,7 @@ def attitude_path_guess(trim, nodes, t_final, d_psi=0.0, d_theta=0.0, phi=0.0):
     q_dot = np.gradient(q, times, axis=0)
     conj = q * np.array([1.0, -1.0, -1.0, -1.0])
     omega = 2 * _quaternion_product(conj, q_dot)[:, 1:]
-    v_inertial = _rotate(q, trim.state[VEL])
+    v_inertial = rotation_matrices(q) @ trim.state[VEL]
     position = np.vstack([np.zeros(3), np.cumsum(0.5 * (v_inertial[1:] + v_inertial[:-1])
                                                  * np.diff(times)[:, None], axis=0)])
     states = np.tile(trim.state, (n1, 1))

@@ -57,10 +57,10 @@ class OcpSolution:
 
 class OcpSolver:
     def __init__(self, ocp, mesh, scheme="midpoint", solver_options=None, time_scale=1.0,
-                 compiler=None, controls=None, memory_map=None):
+                 compiler=None, controls=None, memory_map=None, memory=True):
         self.problem = tp = TranscribedProblem(ocp, mesh, scheme, controls,
                                                time_scale=time_scale, compiler=compiler,
-                                               memory_map=memory_map)
+                                               memory_map=memory_map, memory=memory)
         derivatives = {k: tp.functions[k] for k in ("grad_f", "jac_g", "hess_lag")}
         options = dict(solver_options or {})
         options["extra"] = {**options.get("extra", {}), **derivatives}

@@ -90,10 +90,13 @@ class TranscribedProblem:
     """``time_copies``: one copy of T per mesh interval, linked by equality rows, instead of
     one T read by every block (default: for schemes with a degree). A single T is a dense
     column of the KKT matrix: measured on the 100-interval Radau turn, 79 ms per iteration with
-    one T and 39 ms with the copies (same 21-22 iterations, same optimum)."""
+    one T and 39 ms with the copies (same 21-22 iterations, same optimum). ``memory=False``:
+    a problem with a delayed cavity transcribed with its quasi-steady dynamics (the start of
+    the delayed solve, api.FamilySolver)."""
 
     def __init__(self, ocp, mesh, scheme="midpoint", controls=None, time_scale=1.0,
-                 compiler=None, time_copies=None, eliminate_frozen=None, memory_map=None):
+                 compiler=None, time_copies=None, eliminate_frozen=None, memory_map=None,
+                 memory=True):
         if not isinstance(mesh, Mesh):
             mesh = Mesh(np.asarray(mesh, float), 1)
         self.ocp, self.mesh = ocp, mesh
@@ -115,7 +118,7 @@ class TranscribedProblem:
         self.time_scale = float(time_scale)
         # the delayed inputs: which interval holds each point's queries (solve/memory.py)
         self.memory_map, n_links = None, 0
-        if ocp.memory is not None and self.scheme.supports_memory:
+        if memory and ocp.memory is not None and self.scheme.supports_memory:
             if memory_map is None:  # the initial state flown straight for the guessed T
                 guess = np.tile(np.asarray(ocp.initial_lower, float), (len(self.points), 1))
                 memory_map = link_map(ocp.memory, self.scheme, self.time_scale, guess,

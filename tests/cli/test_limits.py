@@ -76,6 +76,7 @@ def test_output_paths_are_checked_before_any_work(tmp_path, monkeypatch):
     refused(["trim", "-o", "/proc/new/x.h5"], 4, "/proc/new: cannot be created")
 
 
+@pytest.mark.slow  # solves through the CLI, several times
 def test_files_follow_the_umask(tmp_path):
     old = os.umask(0o027)
     try:
@@ -116,6 +117,7 @@ def test_help_shows_the_shipped_defaults():
     assert "<bool>" not in text  # flags take no value
 
 
+@pytest.mark.slow  # solves through the CLI, several times
 def test_a_coarse_grid_never_passes_for_a_result_that_misses_its_end(tmp_path):
     """Asked for 20 m on 3 intervals: the old midpoint plan ended 14.3 m down with exit 0.
     Now either the refined plan flies to 20 m (exit 0) or the run says it does not (5)."""

@@ -11,6 +11,8 @@ import xarray as xr
 
 from helpers.cli import maneuver_file, run_cli
 
+pytestmark = pytest.mark.slow  # solves a maneuver and a sweep through the CLI
+
 
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):

@@ -3,6 +3,7 @@ seeded by that case's stored plan (issue 12): nothing saved is solved again."""
 
 import h5py
 import numpy as np
+import pytest
 
 from supercav_cli.sweep import run_sweep
 
@@ -20,6 +21,7 @@ def stored(path):
                 for n in h5 if n.startswith("case_")}
 
 
+@pytest.mark.slow  # solves through the CLI, several times
 def test_resume_keeps_stored_cases_and_continues_from_the_last(tmp_path):
     sweep = tmp_path / "s.yaml"
     sweep.write_text(SWEEP.format(chain="[2.0, 3.0]"))

@@ -95,7 +95,12 @@ def test_every_case_flies_and_meets_its_constraints(report, stem):
         traj = results.read_trajectory(g, model)
     flown = fly(traj, results.simulator_for(model, traj))
     stored = np.column_stack([case["flown"][n] for n in model.state_names])
-    np.testing.assert_allclose(flown, stored, rtol=1e-7, atol=1e-6)  # CVODES at tol 1e-9
+    # Not bitwise: the file's normalized times (stored time / T) differ from the solver's by
+    # an ulp, and CVODES' adaptive steps (tol 1e-9, on positions of ~900 m) turn that into
+    # differences at its tolerance: moving the control times of the ventilated intercept by
+    # one ulp moves its flight by 2.9e-7 m (measured); the stored and re-done flights of the
+    # shipped files differ by up to 1.2e-7 m
+    np.testing.assert_allclose(flown, stored, rtol=1e-7, atol=1e-6)
 
 
 def test_free_thrust_dives_are_faster_fig8(report):

@@ -44,6 +44,7 @@ def failed(setup, model=None, **over):
 
 
 # ----------------------------------------------------------------------------- diagnostics
+@pytest.mark.slow  # solves through the CLI, several times
 def test_max_iter_cli_reports_violations_and_keeps_good_file(tmp_path):
     # no compiled block code: its one-off compile of these new problems would dominate
     plain = maneuver_file(tmp_path, "plain.yaml", **{"compiled_code.enabled": False})
@@ -159,6 +160,7 @@ def test_trim_and_rerun_obey_overwrite(tmp_path):
 
 
 # ----------------------------------------------------------------------------- rerun
+@pytest.mark.slow  # solves through the CLI, several times
 def test_rerun_reproduces_a_dive_from_stored_configs(tmp_path):
     sub = tmp_path / "elsewhere"
     sub.mkdir()
@@ -185,6 +187,7 @@ def test_rerun_reproduces_a_dive_from_stored_configs(tmp_path):
         assert ta == tb
 
 
+@pytest.mark.slow  # solves through the CLI, several times
 def test_sweep_file_stores_sweep_text_and_reruns(tmp_path):
     text = ("family: dive\nparameter: depth\nsettings:\n  grid.intervals: 20\n"
             "  compiled_code.enabled: false\n"

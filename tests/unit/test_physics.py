@@ -19,7 +19,7 @@ import pytest
 from supercav_cli.model import cavity, fins, planing, smooth
 from supercav_cli.model.cavitator import cavitator_force, cavitator_incidence
 from supercav_cli.model.rotation import (euler_321, quaternion_from_euler_321, quaternion_rate,
-                                         rotation_matrix)
+                                         rotation_matrices, rotation_matrix)
 
 # ------------------------------------------------------------------ hand constants
 SIGMA, D_N, CD0 = 0.02, 0.07, 0.82
@@ -467,6 +467,22 @@ def test_rotation_matrix_is_321_sequence():
                    [0, math.sin(ph), math.cos(ph)]])
     rot = num(rotation_matrix(quaternion_from_euler_321(psi, th, ph)))
     np.testing.assert_allclose(rot, rz @ ry @ rx, atol=1e-14)
+
+
+def test_numpy_rotation_rows_are_the_321_sequence_of_scaled_quaternions():
+    """model.rotation.rotation_matrices (stored plans, numpy) against the elementary
+    rotations, for quaternions of any length (it normalizes them)."""
+    angles = [(0.7, -0.3, 1.1), (-2.0, 0.4, -0.2), (0.0, 0.0, 0.0)]
+    quats, expected = [], []
+    for scale, (psi, th, ph) in zip((1.0, 3.0, 0.5), angles):
+        quats.append(scale * num(quaternion_from_euler_321(psi, th, ph)).ravel())
+        cz, sz, cy, sy, cx, sx = (math.cos(psi), math.sin(psi), math.cos(th), math.sin(th),
+                                  math.cos(ph), math.sin(ph))
+        expected.append(np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+                        @ np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+                        @ np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]]))
+    np.testing.assert_allclose(rotation_matrices(np.array(quats)), np.array(expected),
+                               atol=1e-14)
 
 
 def test_quaternion_rate_preserves_norm_and_matches_rotation():

@@ -392,3 +392,27 @@ def test_a_held_control_has_no_rate_rows_and_no_rate_cost(dive, model, trim85):
     controls[i] = 33000.0  # a held value changed everywhere: still no rate cost from it
     x2 = tp.pack(t_final, states, controls)
     assert float(tp.cost_terms(x2, tp.params())[1]) == pytest.approx(base, rel=1e-12)
+
+
+def test_a_delayed_cavity_transcribed_without_its_memory_is_the_quasi_steady_problem(
+        dive, delayed_model, trim85):
+    """``memory=False`` (the quasi-steady start of a delayed solve, api.FamilySolver): no
+    link unknowns or rows, and the same rows, row for row, as the paper's model gives at a
+    made-up point (the delayed model's own dynamics are the quasi-steady ones)."""
+    mcfg, source = api.load_maneuver("dive")
+    delayed = api.build_maneuver(delayed_model, trim85, mcfg, source).ocp
+    assert delayed.memory is not None
+    mesh = Mesh(np.array([0.0, 0.2, 0.45, 0.7, 1.0]), 3)
+    with_memory = TranscribedProblem(delayed, mesh, "radau", "linear", time_scale=TIME_SCALE)
+    without = TranscribedProblem(delayed, mesh, "radau", "linear", time_scale=TIME_SCALE,
+                                 memory=False)
+    paper = problem(dive, "linear")
+    assert with_memory.layout.n_links == 14 and without.layout.n_links == 0
+    assert without.memory_map is None
+    assert not any(name.startswith("memory_") for name in without.group_slices())
+    t_final, states, controls = made_up(paper)
+    x = paper.pack(t_final, states, controls)
+    assert np.array_equal(without.pack(t_final, states, controls), x)
+    g_paper = np.array(paper.functions["g"](x, paper.params()).full()).ravel()
+    g_without = np.array(without.functions["g"](x, without.params()).full()).ravel()
+    np.testing.assert_allclose(g_without, g_paper, rtol=1e-13, atol=1e-13)
