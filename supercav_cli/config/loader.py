@@ -586,17 +586,33 @@ def _unknown(kind, name, known):
     return f"unknown {kind} '{name}' ({extra})"
 
 
-def check_maneuver(mcfg, cfg, source, overrides=None):
+def check_height(mcfg, cfg, where):
+    """With sigma from depth the surface is in the model (path constraint 'submerged'): a
+    climb must not end within cavitation.min_submergence of it. ``where``: the location of
+    the height (file:line or the option) for the error."""
+    cav = cfg.environment.cavitation
+    if cav.model != "ambient" or mcfg.family != "climb":
+        return
+    highest = cav.depth - cav.min_submergence
+    if mcfg.climb.height > highest:
+        raise ConfigError(f"{where}: climb.height: {mcfg.climb.height:g} m above the trim at "
+                          f"{cav.depth:g} m would leave less than environment.cavitation."
+                          f"min_submergence = {cav.min_submergence:g} m of water above the "
+                          f"vehicle (allowed: height <= {highest:g} m)")
+
+
+def check_maneuver(mcfg, cfg, source, overrides=None, swept=None):
     """The checks of a maneuver that need the vehicle: control, state and quantity names,
     held controls within their bounds, and the bounds that the start (the level trim at
     trim.speed, heading 0, depth 0) certainly violates. Raises ConfigError naming the line;
     a field set by ``overrides`` ({key path: (location, label)}, as for load_maneuver_config)
-    is reported at that location."""
+    is reported at that location (an option's name, or (location, label)). ``swept``: the
+    dotted key a sweep replaces (its values are checked by the sweep)."""
 
     def located(source, *loc):
         for key, option in (overrides or {}).items():
-            if isinstance(option, tuple) and loc[:len(key)] == key:
-                return option[0]
+            if loc[:len(key)] == key:
+                return option[0] if isinstance(option, tuple) else option
         return _located(source, *loc)
     controls = cfg.control_names()
     if cfg.environment.cavitation.memory == "delayed":
@@ -608,6 +624,8 @@ def check_maneuver(mcfg, cfg, source, overrides=None):
                               f"transcription.scheme: '{mcfg.transcription.scheme}' cannot read "
                               f"the delayed cavity's past (environment.cavitation.memory: "
                               f"delayed; allowed: {allowed})")
+    if swept != "climb.height":  # a sweep checks each of its values instead
+        check_height(mcfg, cfg, located(source, "climb", "height"))
     lo, hi, _ = (dict(zip(controls, a)) for a in cfg.control_limits())
     for name, act in mcfg.actuators.items():
         if name not in controls:

@@ -39,7 +39,8 @@ def model_params(cfg):
     cav = env.cavitation
     cavitation = None if cav.model == "fixed" else CavitationParams(
         cav.cavity_pressure, cav.depth, cav.atmospheric_pressure, cav.vapour_pressure,
-        cfg.trim.speed, cav.sigma_min, cav.sigma_max, cav.ventilation.leakage_coefficient)
+        cfg.trim.speed, cav.sigma_min, cav.sigma_max, cav.ventilation.leakage_coefficient,
+        cav.min_submergence)
     environment = EnvironmentParams(env.water_density, env.gravity, env.kinematic_viscosity,
                                     env.cavitation_number, env.cavitator_drag_coefficient,
                                     cavitation, cav.memory)

@@ -307,6 +307,10 @@ class Cavitation(Strict):
     # transcription for the maneuver's own solves)
     memory: Literal["quasi_steady", "delayed"] = "quasi_steady"
     depth: Range(0, 1000, lo_open=False) = 20.0  # m, of the trimmed flight (choice)
+    # m of water that an ambient-sigma plan keeps above the CG (a path constraint): nearer the
+    # surface the cavity would be vented by the atmosphere, which no law here describes (a
+    # choice: ~20 cavity diameters, where the free surface's effect on the cavity is small)
+    min_submergence: Range(0, 1000, lo_open=False) = 5.0
     atmospheric_pressure: Range(5e4, 2e5) = 101325.0  # Pa
     vapour_pressure: Range(0, 2e4, lo_open=False) = 2339.0  # Pa: water at 20 C
     sigma_min: Range(0, 0.1) = 0.01
@@ -318,6 +322,10 @@ class Cavitation(Strict):
         if not self.sigma_min < self.sigma_max:
             raise FieldError(("sigma_min",), f"sigma_min {self.sigma_min:g} is not below "
                              f"sigma_max {self.sigma_max:g} (allowed: sigma_min < sigma_max)")
+        if self.model == "ambient" and not self.min_submergence < self.depth:
+            raise FieldError(("min_submergence",), f"{self.min_submergence:g} m is not less "
+                             f"than the trim's depth {self.depth:g} m (allowed: "
+                             f"0 <= min_submergence < depth)")
         if not self.vapour_pressure < self.atmospheric_pressure:
             raise FieldError(("vapour_pressure",), f"{self.vapour_pressure:g} Pa is not below "
                              f"the atmospheric pressure {self.atmospheric_pressure:g} Pa")

@@ -84,6 +84,12 @@ class CavitationParams:
     sigma_min: float
     sigma_max: float
     leakage_coefficient: float = 0.01  # gamma of the leakage law (ventilated only)
+    min_submergence: float = 5.0  # m of water kept above the CG (a path constraint)
+
+    @property
+    def highest_z(self):
+        """The highest CG position z (up, 0 at ``depth``) a plan may reach."""
+        return self.depth - self.min_submergence
 
 
 @dataclass(frozen=True)

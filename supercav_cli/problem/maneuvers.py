@@ -169,6 +169,10 @@ def _constraints(model, mcfg):
         fn = ca.Function("supercavitating", [y, u, p], [model.sigma_function(y, u)])
         out["path"].append(Constraint("supercavitating", fn, np.array([c.sigma_min]),
                                       np.array([c.sigma_max])))
+        # sigma follows depth, so the surface is in the model: the plan stays submerged
+        fn = ca.Function("submerged", [y, u, p], [y[STATE.index("z")]])
+        out["path"].append(Constraint("submerged", fn, np.array([-np.inf]),
+                                      np.array([c.highest_z])))
     nc = mcfg.no_contact
     if nc.enabled:
         quantity = "h_p" if nc.kind == "clearance" else "alpha_p"

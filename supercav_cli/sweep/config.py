@@ -12,7 +12,7 @@ from typing import Annotated
 
 from pydantic import Field, model_validator
 
-from supercav_cli.config.loader import (check_maneuver, load_maneuver_config, load_model_config,
+from supercav_cli.config.loader import (check_height, check_maneuver, load_maneuver_config, load_model_config,
                                         located, package_config, path_exists, read_yaml,
                                         resolve_path, validate)
 from supercav_cli.config.schema import FieldError, Finite, Strict
@@ -115,10 +115,12 @@ def check_sweep(sweep, sweep_path):
     cfg = load_model_config(files["config"])
     overrides = settings_overrides(sweep, sweep_path)
     mcfg, source = load_maneuver_config(files["maneuver"], overrides, family=sweep.family)
-    check_maneuver(mcfg, cfg, source, {tuple(k.split(".")): o for k, (_, o) in overrides.items()})
     key = sweep.swept().key
+    check_maneuver(mcfg, cfg, source, {tuple(k.split(".")): o for k, (_, o) in overrides.items()},
+                   swept=key)
     for i, chain in enumerate(sweep.chains):
         for j, value in enumerate(chain):
-            with_value(mcfg, key, value, located(sweep_path, "chains", i, j),
-                       f"chains.{i}.{j} (as {key})")
+            where = located(sweep_path, "chains", i, j)
+            case = with_value(mcfg, key, value, where, f"chains.{i}.{j} (as {key})")
+            check_height(case, cfg, where)
     return cfg, mcfg

@@ -7,6 +7,7 @@ import re
 import pytest
 from typer.testing import CliRunner
 
+from supercav_cli import api
 from supercav_cli.cli import app
 from supercav_cli.config.loader import package_config
 
@@ -56,3 +57,30 @@ def test_shipped_variants_by_their_bare_names(tmp_path, monkeypatch):
     assert "not found" not in res.output
     res = cli("trim", "-c", "no_such_variant.yaml", "-o", tmp_path / "u.h5")
     assert res.exit_code == 2 and "no_such_variant.yaml: file not found" in res.output
+
+
+def test_a_climb_out_of_the_water_is_refused_where_its_height_is_given(tmp_path):
+    """With sigma from depth the surface is in the model: 20 m deep with 5 m of water kept
+    above the CG (cavitation.min_submergence), a climb may rise 15 m. Refused before any
+    work, at the option, the sweep value or the maneuver file's line that sets the height."""
+    vent = package_config("ventilated.yaml")
+    allowed = "(allowed: height <= 15 m)"
+    res = cli("climb", "--height", 15.5, "-c", vent, "-o", tmp_path / "c.h5")
+    assert res.exit_code == 2 and res.output.strip().startswith(
+        "supercav: error: --height: climb.height: 15.5 m above the trim at 20 m"), res.output
+    assert allowed in res.output and len(res.output.strip().splitlines()) == 1
+    climb = package_config("maneuvers/climb.yaml")  # its own height: 20 m
+    res = cli("climb", "-c", vent, "-o", tmp_path / "c.h5")
+    assert res.exit_code == 2 and re.search(rf"{re.escape(str(climb))}:\d+: climb.height: 20 m",
+                                            res.output), res.output
+    sweep = tmp_path / "climbs.yaml"
+    sweep.write_text(f"family: climb\nparameter: height\nconfig: {vent}\nchains:\n"
+                     f"  - [5.0, 15.0]\n  - [16.0]\n")
+    res = cli("sweep", sweep, "-o", tmp_path / "s.h5")
+    assert res.exit_code == 2 and f"{sweep}:6: climb.height: 16 m" in res.output, res.output
+    assert allowed in res.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["climbs.yaml"]  # nothing written
+    # the paper's fixed sigma has no surface: the same climb is not refused at load time
+    mcfg, _ = api.load_maneuver("climb", overrides={"climb.height": (40.0, "--height")},
+                                cfg=api.load_model_config())
+    assert mcfg.climb.height == 40.0

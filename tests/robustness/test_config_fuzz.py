@@ -115,7 +115,9 @@ def mutate(data, draw):
     path = draw(st.sampled_from(all_paths))
     parent = parent_of(data, path)
     key = path[-1]
-    op = draw(st.sampled_from(["delete", "replace", "replace", "negate", "rename", "wrap"]))
+    # nudge: a number moved by 0.1 %, which mostly loads (so that both outcomes occur)
+    op = draw(st.sampled_from(["delete", "replace", "replace", "negate", "rename", "wrap",
+                               "nudge"]))
     if op == "delete":
         del parent[key]
     elif op == "replace":
@@ -129,6 +131,8 @@ def mutate(data, draw):
             parent[key] = draw(SCALARS)
         else:
             parent[key] = draw(st.sampled_from([-value, value * 1e12, value + 0.5, 0]))
+    elif op == "nudge" and isinstance(parent[key], float):
+        parent[key] *= 1.001
     elif op == "rename" and isinstance(parent, dict):
         new = draw(typo(key))
         parent[new] = parent.pop(key)

@@ -295,7 +295,15 @@ cases:
   expect:
   - environment.cavitation.depth
   - below the vapour pressure
-  why: the trim's sigma is out of reach at the surface and 120 m/s (p_c below p_v)
+  why: the trim's sigma is out of reach 1 m below the surface at 120 m/s (p_c below p_v)
+- file: model/cavitation_submergence_below_trim.yaml
+  command: trim -c {file}
+  code: 2
+  expect:
+  - environment.cavitation.min_submergence
+  - not less than the trim's depth 20 m
+  - min_submergence < depth
+  why: the trim itself would have less water above it than min_submergence keeps
 - file: model/cavitation_sigma_max_uncovered.yaml
   command: trim -c {file}
   code: 2
