@@ -18,6 +18,8 @@ state in ``mutants/`` beside the pyproject.toml it reads):
   model on both sides of their comparisons, so they cannot see a wrong force; leaving them out
   makes each survivor cheap and can only lower the score.
 - ``transcription``: the mutants of the transcription and the schemes, judged by their tests.
+- ``cavity``: issue 14's modules (the leakage law and sigma, the exact delayed cavity, the
+  transcription's memory links), judged by their tests.
 
 mutmut's verdicts: ``killed`` (a test failed), ``survived`` (every covering test passed),
 ``timeout``, ``no tests`` (no test calls the function) and ``suspicious``. The score is killed
@@ -52,12 +54,20 @@ KILLED = {"killed", "timeout"}
 IMPORT_TIME = ("supercav_cli.model.states.xǁStateVectorǁ__init__",
                "supercav_cli.solve.schemes.x__discover")
 PHASES = {
-    "model": (["supercav_cli/model/*"],
+    # model/ without issue 14's modules, which the cavity phase judges with their own tests
+    "model": (sorted(f"supercav_cli/model/{p.name}" for p in (ROOT / "supercav_cli" / "model")
+                     .glob("*.py") if p.name not in ("cavitation.py", "memory.py")),
               ["tests/unit/test_physics.py", "tests/unit/test_newton_euler.py",
                "tests/unit/test_trim.py", "tests/unit/test_derivatives.py"]),
     "transcription": (["supercav_cli/solve/transcription.py", "supercav_cli/solve/schemes/*"],
                       ["tests/unit/test_transcription.py", "tests/unit/test_rate_rows.py",
                        "tests/unit/test_schemes.py", "tests/unit/test_mesh.py"]),
+    # issue 14's code: sigma from depth and speed, the delayed cavity's exact evaluation, its
+    # links in the transcription and its flight, against their hand-number tests
+    "cavity": (["supercav_cli/model/cavitation.py", "supercav_cli/model/memory.py",
+                "supercav_cli/solve/memory.py"],
+               ["tests/unit/test_cavitation.py", "tests/unit/test_memory.py",
+                "tests/unit/test_flight_memory.py", "tests/unit/test_transcription.py"]),
 }
 
 
