@@ -229,6 +229,10 @@ def _variable_bounds(ctx, lbx, ubx):
             text = (f"state {ctx.state_names[i]} outside its bounds by "
                     f"{fmt(val, ctx.state_units[i])} at {fmt_time(ctx.point_times[point])}")
         out.append(((3, float(viol[k])), text))
+    elif k >= lay.link_start:  # a memory unknown (solve/memory.py)
+        point = (k - lay.link_start) // lay.n_links
+        out.append(((3, float(viol[k])), f"delayed-cavity unknown outside its bounds at "
+                                    f"{fmt_time(ctx.point_times[point])}"))
     else:
         r = k - lay.control_start
         i, j = r % lay.nu, r // lay.nu
@@ -253,10 +257,10 @@ def _active(ctx, lbx, ubx, lbg, ubg, g, slices, labels, violated):
             out.append(((2.5 if violated else 1, 0.5), f"final time at its lower bound {t_lo:.3g} s "
                                       f"(final_time.min)"))
     lay = problem.layout
-    u0 = lay.control_start
-    ulo = lbx[u0:].reshape(lay.n_values, lay.nu)
-    uhi = ubx[u0:].reshape(lay.n_values, lay.nu)
-    us = ctx.x[u0:].reshape(lay.n_values, lay.nu)
+    controls = slice(lay.control_start, lay.link_start)  # the memory unknowns follow them
+    ulo = lbx[controls].reshape(lay.n_values, lay.nu)
+    uhi = ubx[controls].reshape(lay.n_values, lay.nu)
+    us = ctx.x[controls].reshape(lay.n_values, lay.nu)
     for i, name in enumerate(ctx.control_names):
         free = uhi[:-1, i] > ulo[:-1, i]
         if not np.any(free):

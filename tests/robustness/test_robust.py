@@ -138,6 +138,27 @@ def test_nonfinite_iterate_is_named(setup):
                          "50% of the intervals)"], lines
 
 
+def test_a_failed_delayed_cavity_iterate_is_diagnosed(delayed_model, trim85):
+    """With the delayed cavity the decision vector ends with the memory unknowns: the report
+    of a failed iterate reads the controls before them (it crashed on the 10 deg delayed
+    intercept: 'cannot reshape array of size 4719'), and names the bounds it sits on."""
+    from supercav_cli.problem import maneuvers
+    from supercav_cli.solve.mesh import Mesh
+    from supercav_cli.solve.transcription import TranscribedProblem
+
+    mcfg, src = api.load_maneuver("dive")
+    man = api.build_maneuver(delayed_model, trim85, mcfg, src)
+    tp = TranscribedProblem(man.ocp, Mesh.uniform(4, 3), "radau", "linear")
+    assert tp.layout.n_links > 0
+    t, y, u = tp.guess_from(maneuvers.trim_guess(delayed_model, trim85, tp.nodes, 2.0))
+    x = tp.pack(t, y.T, u.T)
+    thrust = tp.layout.control_start + np.arange(1, tp.layout.n_values) * tp.layout.nu
+    x[thrust] = tp.bounds()[1][thrust]  # the thrust at its upper bound after the start
+    lines = diagnostics.diagnose(tp, x, np.zeros(0), tp.bounds())
+    assert any(line.startswith("terminal depth off by 50 m") for line in lines), lines
+    assert "thrust at its upper bound 3.3e+04 N on 100% of the grid" in lines, lines
+
+
 # ----------------------------------------------------------------------------- --overwrite
 def test_trim_and_rerun_obey_overwrite(tmp_path):
     res = run_cli(["trim", "-o", "t.h5", "-q"], tmp_path)
