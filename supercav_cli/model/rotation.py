@@ -66,3 +66,12 @@ def rotation_matrices(q4):
         np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
         np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
     ], -2)
+
+
+def rotate(q4, v):
+    """R(q) v for rows of unit quaternions (N, 4) and one body vector v, numpy:
+    v + 2 q0 (w x v) + 2 w x (w x v) with w the vector part (no normalization: first guesses
+    are built from it, and a change in the last bits moves IPOPT's path)."""
+    q0, w = q4[:, :1], q4[:, 1:]
+    wv = np.cross(w, v)
+    return v + 2 * q0 * wv + 2 * np.cross(w, wv)

@@ -13,7 +13,7 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
-from supercav_cli.model.rotation import rotation_matrices
+from supercav_cli.model.rotation import rotate
 from supercav_cli.model.states import STATE
 from supercav_cli.problem.errors import ProblemError
 from supercav_cli.problem.ocp import Constraint, EventConstraint, Memory, OptimalControlProblem
@@ -101,7 +101,7 @@ def attitude_path_guess(trim, nodes, t_final, d_psi=0.0, d_theta=0.0, phi=0.0):
     q_dot = np.gradient(q, times, axis=0)
     conj = q * np.array([1.0, -1.0, -1.0, -1.0])
     omega = 2 * _quaternion_product(conj, q_dot)[:, 1:]
-    v_inertial = rotation_matrices(q) @ trim.state[VEL]
+    v_inertial = rotate(q, trim.state[VEL])
     position = np.vstack([np.zeros(3), np.cumsum(0.5 * (v_inertial[1:] + v_inertial[:-1])
                                                  * np.diff(times)[:, None], axis=0)])
     states = np.tile(trim.state, (n1, 1))

@@ -19,7 +19,7 @@ import pytest
 from supercav_cli.model import cavity, fins, planing, smooth
 from supercav_cli.model.cavitator import cavitator_force, cavitator_incidence
 from supercav_cli.model.rotation import (euler_321, quaternion_from_euler_321, quaternion_rate,
-                                         rotation_matrices, rotation_matrix)
+                                         rotate, rotation_matrices, rotation_matrix)
 
 # ------------------------------------------------------------------ hand constants
 SIGMA, D_N, CD0 = 0.02, 0.07, 0.82
@@ -483,6 +483,9 @@ def test_numpy_rotation_rows_are_the_321_sequence_of_scaled_quaternions():
                         @ np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]]))
     np.testing.assert_allclose(rotation_matrices(np.array(quats)), np.array(expected),
                                atol=1e-14)
+    unit = np.array(quats) / np.linalg.norm(quats, axis=1, keepdims=True)
+    v = np.array([85.0, -2.0, 3.5])  # the vector formula of the first guesses
+    np.testing.assert_allclose(rotate(unit, v), np.array(expected) @ v, atol=1e-12)
 
 
 def test_quaternion_rate_preserves_norm_and_matches_rotation():
