@@ -16,7 +16,7 @@ cavitation:
   cavity_pressure: fixed       # or: ventilated
   memory: quasi_steady         # or: delayed (docs/cavity-physics.md, section 3)
   depth: 20.0                  # m, depth of the trimmed flight at z = 0 (choice)
-  min_submergence: 5.0         # m of water kept above the CG (ambient: a path constraint)
+  min_submergence: 5.0         # m of water kept above the CG (ambient: a bound on z)
   atmospheric_pressure: 101325.0   # Pa
   vapour_pressure: 2339.0      # Pa, water at 20 C
   sigma_min: 0.01              # path constraint: the leakage law needs sigma Fr >= 1

@@ -587,7 +587,7 @@ def _unknown(kind, name, known):
 
 
 def check_height(mcfg, cfg, where):
-    """With sigma from depth the surface is in the model (path constraint 'submerged'): a
+    """With sigma from depth the surface is in the model (a bound on z): a
     climb must not end within cavitation.min_submergence of it. ``where``: the location of
     the height (file:line or the option) for the error."""
     cav = cfg.environment.cavitation

@@ -307,7 +307,7 @@ class Cavitation(Strict):
     # transcription for the maneuver's own solves)
     memory: Literal["quasi_steady", "delayed"] = "quasi_steady"
     depth: Range(0, 1000, lo_open=False) = 20.0  # m, of the trimmed flight (choice)
-    # m of water that an ambient-sigma plan keeps above the CG (a path constraint): nearer the
+    # m of water that an ambient-sigma plan keeps above the CG (a bound on z): nearer the
     # surface the cavity would be vented by the atmosphere, which no law here describes (a
     # choice: ~20 cavity diameters, where the free surface's effect on the cavity is small)
     min_submergence: Range(0, 1000, lo_open=False) = 5.0

@@ -84,7 +84,7 @@ class CavitationParams:
     sigma_min: float
     sigma_max: float
     leakage_coefficient: float = 0.01  # gamma of the leakage law (ventilated only)
-    min_submergence: float = 5.0  # m of water kept above the CG (a path constraint)
+    min_submergence: float = 5.0  # m of water kept above the CG (a bound on z)
 
     @property
     def highest_z(self):

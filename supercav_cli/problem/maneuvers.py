@@ -169,10 +169,6 @@ def _constraints(model, mcfg):
         fn = ca.Function("supercavitating", [y, u, p], [model.sigma_function(y, u)])
         out["path"].append(Constraint("supercavitating", fn, np.array([c.sigma_min]),
                                       np.array([c.sigma_max])))
-        # sigma follows depth, so the surface is in the model: the plan stays submerged
-        fn = ca.Function("submerged", [y, u, p], [y[STATE.index("z")]])
-        out["path"].append(Constraint("submerged", fn, np.array([-np.inf]),
-                                      np.array([c.highest_z])))
     nc = mcfg.no_contact
     if nc.enabled:
         quantity = "h_p" if nc.kind == "clearance" else "alpha_p"
@@ -226,6 +222,9 @@ def base_problem(model, trim, mcfg):
                                f"{', '.join(model.state_names)})")
         i = model.state_names.index(name)
         state_lower[i], state_upper[i] = a, b
+    if model.cavitation is not None:  # sigma follows depth: the surface is in the model, and
+        z = STATE.index("z")  # the plan keeps min_submergence of water above the CG
+        state_upper[z] = min(state_upper[z], model.cavitation.highest_z)
     for i, name in enumerate(model.state_names):
         if not state_lower[i] <= trim.state[i] <= state_upper[i]:
             raise ProblemError(("state_bounds", name), f"the initial trim value "

@@ -143,20 +143,15 @@ def test_the_trim_is_the_fixed_sigma_trim(trim85, models):
 
 
 def test_an_ambient_sigma_plan_stays_submerged(trim85, models):
-    """The path constraint 'submerged': z <= depth - min_submergence (20 - 5 = 15 m above
-    the trim, z up), on every maneuver with sigma from depth; none with the paper's sigma."""
+    """z <= depth - min_submergence (20 - 5 = 15 m above the trim, z up) bounds every
+    maneuver with sigma from depth; the paper's sigma has no surface."""
     from supercav_cli import api
 
     cfg = load_model_config()
-    mcfg, source = api.load_maneuver("turn")
-    for name, expected in (("paper", None), ("fixed_pc", 15.0), ("ventilated", 15.0)):
+    mcfg, source = api.load_maneuver("dive")
+    z = STATE.index("z")
+    for name, expected in (("paper", np.inf), ("fixed_pc", 15.0), ("ventilated", 15.0)):
         model = models[name]
         tr = trim85 if name == "paper" else api.trim(cfg, model)
-        path = {c.name: c for c in api.build_maneuver(model, tr, mcfg, source).ocp.path}
-        if expected is None:
-            assert "submerged" not in path
-            continue
-        con = path["submerged"]
-        assert con.upper[0] == pytest.approx(expected) and con.lower[0] == -np.inf
-        assert float(con.function(level(85.0, z=16.5), tr.controls, [])) == \
-            pytest.approx(16.5)
+        ocp = api.build_maneuver(model, tr, mcfg, source).ocp
+        assert ocp.state_upper[z] == expected, name
