@@ -371,11 +371,10 @@ class FamilySolver:
         """(solver, solution) of the maneuver's transcription on ``mesh`` from ``guess``; with
         the delayed cavity, solved again on the solution's own map of the queries while they
         moved out of theirs (solve/memory.map_fits; at most MEMORY_RESOLVES times)."""
-        solver = self.solver_on(mesh, guess)
         before = (0, 0.0)  # the quasi-steady solve's iterations and time
-        if solver.problem.memory_map is not None:
+        if self._memory_map(mesh, guess) is not None:  # no delayed NLP built for the old guess
             guess, before = self._quasi_steady_first(mesh, guess)
-            solver = self.solver_on(mesh, guess)
+        solver = self.solver_on(mesh, guess)
         solution = solver.solve(guess)
         if not solution.success and self.maneuver.ocp.memory is not None:
             solution = self._blend_in_memory(solver, guess)
