@@ -30,6 +30,15 @@ from supercav_cli.solve.verify import Simulator, flight_check
 CONTINUATION_TIME = "continuation_time"
 FLIGHT_METHOD = ("CVODES (BDF, adaptive) from the initial state with the controls as stored "
                  "(controls@layout), compared at every point of time")
+# with the delayed cavity the plan is flown as a delay-differential equation (solve/flight_memory.py)
+DELAYED_FLIGHT_METHOD = ("RK4 (0.5 ms steps, halved when the flight turns non-finite) of the "
+                         "delay-differential equation, the past from the flight itself and the "
+                         "trimmed straight flight before t = 0, with the controls as stored "
+                         "(controls@layout), compared at every point of time")
+
+
+def flight_method(model):
+    return FLIGHT_METHOD if model.memory is None else DELAYED_FLIGHT_METHOD
 
 
 def trim_summary(model, result):
@@ -206,7 +215,7 @@ def write_maneuver_group(h5, model, run, der):
                          ROW_UNITS, "meshes solved until the plan flies")
     g = h5.create_group("verification")
     hdf5.write_attrs(g, flight_attrs(run.verification))
-    g.attrs["method"] = FLIGHT_METHOD
+    g.attrs["method"] = flight_method(model)
     hdf5.write_trajectory_states(g, model, run.verification.states, sol.time)
     if run.step_solution is not None:
         write_continuation_solution(h5, model, run)
@@ -229,7 +238,7 @@ def write_continuation_solution(h5, model, run):
                     layout.describe(), dim=CONTINUATION_TIME)
     v = g.create_group("verification")
     hdf5.write_attrs(v, flight_attrs(check))
-    v.attrs["method"] = FLIGHT_METHOD
+    v.attrs["method"] = flight_method(model)
     hdf5.write_trajectory_states(v, model, check.states, sol.time, dim=CONTINUATION_TIME)
 
 

@@ -3,6 +3,7 @@ shipped dive solves with the cavity's memory, flies by the delay-differential fl
 keeps the transom off the delayed cavity -- checked by the independent closest-point
 evaluation of model/memory.py, not by the NLP's own rows; `supercav verify` re-flies it."""
 
+import h5py
 import pytest
 
 from supercav_cli import api, results
@@ -53,6 +54,8 @@ def test_the_stored_delayed_plan_is_re_flown_with_its_memory(dive, tmp_path):
     cfg, model, _, _, run = dive
     path = tmp_path / "d.h5"
     results.write_maneuver(path, cfg, model, run, "test")
+    with h5py.File(path) as h5:  # the file says how its flight was made
+        assert "delay-differential" in h5["verification"].attrs["method"]
     check = results.verify_file(path)
     assert check.verified, check.failures()
     assert check.max_position_error == pytest.approx(run.verification.max_position_error,
