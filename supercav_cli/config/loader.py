@@ -586,19 +586,16 @@ def _unknown(kind, name, known):
     return f"unknown {kind} '{name}' ({extra})"
 
 
-def check_height(mcfg, cfg, where):
-    """With sigma from depth the surface is in the model (a bound on z): a
-    climb must not end within cavitation.min_submergence of it. ``where``: the location of
-    the height (file:line or the option) for the error."""
-    cav = cfg.environment.cavitation
-    if cav.model != "ambient" or mcfg.family != "climb":
-        return
-    highest = cav.depth - cav.min_submergence
-    if mcfg.climb.height > highest:
-        raise ConfigError(f"{where}: climb.height: {mcfg.climb.height:g} m above the trim at "
-                          f"{cav.depth:g} m would leave less than environment.cavitation."
-                          f"min_submergence = {cav.min_submergence:g} m of water above the "
-                          f"vehicle (allowed: height <= {highest:g} m)")
+def value_locations(source, overrides=None):
+    """A function of a dotted maneuver-file key giving where its value was set: the line of
+    ``source``, or the option or sweep line of an override ({key path: (location, label)})."""
+    def where(key):
+        loc = tuple(key.split("."))
+        for path, option in (overrides or {}).items():
+            if loc[:len(path)] == path:
+                return option[0] if isinstance(option, tuple) else option
+        return _located(source, *loc)
+    return where
 
 
 def check_maneuver(mcfg, cfg, source, overrides=None, swept=None):
@@ -607,7 +604,9 @@ def check_maneuver(mcfg, cfg, source, overrides=None, swept=None):
     trim.speed, heading 0, depth 0) certainly violates. Raises ConfigError naming the line;
     a field set by ``overrides`` ({key path: (location, label)}, as for load_maneuver_config)
     is reported at that location (an option's name, or (location, label)). ``swept``: the
-    dotted key a sweep replaces (its values are checked by the sweep)."""
+    dotted key a sweep replaces (the family's own checks then run on each of its values, in
+    sweep/config.py)."""
+    from supercav_cli.families import family
 
     def located(source, *loc):
         for key, option in (overrides or {}).items():
@@ -624,8 +623,8 @@ def check_maneuver(mcfg, cfg, source, overrides=None, swept=None):
                               f"transcription.scheme: '{mcfg.transcription.scheme}' cannot read "
                               f"the delayed cavity's past (environment.cavitation.memory: "
                               f"delayed; allowed: {allowed})")
-    if swept != "climb.height":  # a sweep checks each of its values instead
-        check_height(mcfg, cfg, located(source, "climb", "height"))
+    if swept is None:
+        family(mcfg.family).check(mcfg, cfg, value_locations(source, overrides))
     lo, hi, _ = (dict(zip(controls, a)) for a in cfg.control_limits())
     for name, act in mcfg.actuators.items():
         if name not in controls:

@@ -335,6 +335,12 @@ class Cavitation(Strict):
     def ventilated(self):
         return self.model == "ambient" and self.cavity_pressure == "ventilated"
 
+    @property
+    def highest_z(self):
+        """The highest CG position z (up, 0 at ``depth``) a plan may reach with sigma from
+        depth (None with a fixed sigma: the surface is not in the model)."""
+        return self.depth - self.min_submergence if self.model == "ambient" else None
+
 
 class Environment(Strict):
     water_density: Range(500, 2000)  # kg/m^3 (water: 1000 fresh, 1025 sea)

@@ -87,6 +87,11 @@ class Family:
         ``y0``, for the family parameter ``value``."""
         raise NotImplementedError
 
+    def check(self, mcfg, cfg, where):
+        """Checks of a maneuver config against the model config that its schema cannot make
+        alone (ConfigError naming where the value was set: ``where(dotted key)`` gives the
+        file line, the option or the sweep value)."""
+
     def diagnostic_labels(self, mcfg):
         """{constraint group: (label, unit[, describe])} of the family's own constraints, for
         the diagnostics of a failed solve (solve/diagnostics.py)."""

@@ -5,6 +5,7 @@ dive's vertical maneuver with the depth change reversed."""
 
 from typing import ClassVar, Literal
 
+from supercav_cli.config.errors import ConfigError
 from supercav_cli.config.schema import ManeuverBase, Range, Strict
 from supercav_cli.families.base import Family, Parameter
 from supercav_cli.families.dive import vertical_maneuver
@@ -42,6 +43,17 @@ class Climb(Family):
             model, trim, mcfg, (mcfg.climb, "climb"), lambda height: height)
         set_height(mcfg.climb.height)
         return Maneuver(ocp, set_height, adapt, first_guess)
+
+    def check(self, mcfg, cfg, where):
+        """With sigma from depth the surface is in the model (a bound on z): a climb must
+        not end within cavitation.min_submergence of it."""
+        cav = cfg.environment.cavitation
+        if cav.highest_z is not None and mcfg.climb.height > cav.highest_z:
+            raise ConfigError(
+                f"{where('climb.height')}: climb.height: {mcfg.climb.height:g} m above the "
+                f"trim at {cav.depth:g} m would leave less than environment.cavitation."
+                f"min_submergence = {cav.min_submergence:g} m of water above the vehicle "
+                f"(allowed: height <= {cav.highest_z:g} m)")
 
     def end_condition(self, mcfg, value, y0, state, t_final, tol):
         return EndCondition("final height error", abs(state[Z] - y0[Z] - value), tol.position,

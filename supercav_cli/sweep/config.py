@@ -12,8 +12,8 @@ from typing import Annotated
 
 from pydantic import Field, model_validator
 
-from supercav_cli.config.loader import (check_height, check_maneuver, load_maneuver_config, load_model_config,
-                                        located, package_config, path_exists, read_yaml,
+from supercav_cli.config.loader import (check_maneuver, load_maneuver_config, load_model_config,
+                                        located, value_locations, package_config, path_exists, read_yaml,
                                         resolve_path, validate)
 from supercav_cli.config.schema import FieldError, Finite, Strict
 from supercav_cli.errors import ConfigError
@@ -116,11 +116,13 @@ def check_sweep(sweep, sweep_path):
     overrides = settings_overrides(sweep, sweep_path)
     mcfg, source = load_maneuver_config(files["maneuver"], overrides, family=sweep.family)
     key = sweep.swept().key
-    check_maneuver(mcfg, cfg, source, {tuple(k.split(".")): o for k, (_, o) in overrides.items()},
-                   swept=key)
+    paths = {tuple(k.split(".")): o for k, (_, o) in overrides.items()}
+    check_maneuver(mcfg, cfg, source, paths, swept=key)
+    elsewhere = value_locations(source, paths)
     for i, chain in enumerate(sweep.chains):
         for j, value in enumerate(chain):
             where = located(sweep_path, "chains", i, j)
             case = with_value(mcfg, key, value, where, f"chains.{i}.{j} (as {key})")
-            check_height(case, cfg, where)
+            FAMILIES[sweep.family].check(
+                case, cfg, lambda k, at=where: at if k == key else elsewhere(k))
     return cfg, mcfg
