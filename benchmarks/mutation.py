@@ -67,7 +67,8 @@ PHASES = {
     "cavity": (["supercav_cli/model/cavitation.py", "supercav_cli/model/memory.py",
                 "supercav_cli/solve/memory.py"],
                ["tests/unit/test_cavitation.py", "tests/unit/test_memory.py",
-                "tests/unit/test_flight_memory.py", "tests/unit/test_transcription.py"]),
+                "tests/unit/test_memory_links.py", "tests/unit/test_flight_memory.py",
+                "tests/unit/test_transcription.py"]),
 }
 
 

@@ -22,9 +22,6 @@ import math
 
 import casadi as ca
 
-AIR_GAS_CONSTANT = 287.05  # J/(kg K), for the mass flow of a diagnostic only
-GAS_TEMPERATURE = 293.15  # K
-
 
 def ambient_pressure(depth, atmospheric, rho, g):
     """p_inf = p_atm + rho g depth (Pa; depth in m, positive down)."""
@@ -56,9 +53,3 @@ def sigma_from_ventilation(c_q, sigma_v, cd0, gamma):
     k = _leakage_factor(gamma, cd0)
     b = k * (1 - sigma_v)
     return (-b + ca.sqrt(b**2 + 4 * (c_q + k) * k * sigma_v)) / (2 * (c_q + k))
-
-
-def gas_mass_flow(flow, p_cavity, vapour_pressure):
-    """kg/s of air in a volume flow (m^3/s) at the cavity's gas partial pressure p_c - p_v
-    (ideal gas at GAS_TEMPERATURE): a diagnostic, the model uses the volume flow."""
-    return flow * (p_cavity - vapour_pressure) / (AIR_GAS_CONSTANT * GAS_TEMPERATURE)

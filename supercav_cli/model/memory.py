@@ -140,7 +140,7 @@ def _geometry_function(model):
                        [alpha_p, h_p, ca.vertcat(*imm)])
 
 
-def _virtual_cavitator(states, controls, model, history, times, station, max_age):
+def _virtual_cavitator(states, model, history, times, station, max_age):
     """Virtual cavitator (body components rel. CG), aft axis (body), d_max, l_c, age and the
     station's offset from the section centre, for the section holding ``station``."""
     r_cav = model.geometry.r_cavitator
@@ -175,8 +175,8 @@ def delayed_cavity(model, times, history, max_age=None):
     fmap = fn.map(len(times))
 
     def contact(station):
-        r_pn, axis, sizes, age, offset = _virtual_cavitator(states, controls, model, history,
-                                                            times, station, max_age)
+        r_pn, axis, sizes, age, offset = _virtual_cavitator(states, model, history, times,
+                                                            station, max_age)
         alpha_p, h_p, imm = (np.array(v.full()) for v in fmap(r_pn.T, axis.T, sizes[:, 0],
                                                               sizes[:, 1]))
         return (alpha_p.ravel(), h_p.ravel(), imm.T), age, offset

@@ -179,3 +179,75 @@ def test_delayed_model_in_a_steady_turn_against_hand_geometry(delayed_model, rat
     assert offset == pytest.approx(L**2 / (2 * rho_t), rel=2e-3)  # 47 mm, 94 mm
     quasi = float(m.evaluate(args[0], u)["h_p"])
     assert h_p > quasi + 0.9 * offset * math.cos(phi) - 1e-3  # memory: the wall comes closer
+
+
+@pytest.mark.parametrize("rate", [0.5, 1.0])
+def test_the_fins_see_the_section_formed_at_the_fins_in_a_steady_turn(model, delayed_model,
+                                                                      rate):
+    """Two computations of the fins' delayed section: the closest point of the past path to
+    the fin plane (model/memory.py) and the model's delay L_fins / |v_N| with its virtual
+    cavitator (the transcription's) agree to 1e-5; the transom's older section would move the
+    immersions by 4e-3 or more. The turn to starboard moves the cavity towards the port fin."""
+    history = turn_history(model, rate)
+    res = delayed_cavity(model, np.array([0.0, 0.3]), history)
+    np.testing.assert_array_equal(res.time, [0.0, 0.3])
+    args, ages = _memory_inputs(delayed_model, history, 0.0)
+    x_n = model.geometry.r_cavitator[0]
+    np.testing.assert_allclose(ages, [(x_n - model.fins[0].root[0]) / V, L / V], rtol=1e-12)
+    own = np.array(delayed_model.memory.immersion(*args).full()).ravel()
+    transom = np.array(delayed_model.memory.immersion(args[0], args[1], args[3],
+                                                      args[3]).full()).ravel()
+    for row in res.immersion:  # a steady turn: the same at every time
+        np.testing.assert_allclose(row, own, atol=1e-5)
+        assert np.max(np.abs(row - transom)) > 4e-3
+    qs = np.array(model.evaluate(args[0], args[1])["immersion"]).ravel()
+    assert np.allclose(qs, qs[0], atol=1e-12)  # quasi-steady: centred, all fins alike
+    assert res.immersion[0][0] < qs[0] < res.immersion[0][2]
+    assert res.immersion[0][1] == pytest.approx(res.immersion[0][3], abs=1e-12)
+
+
+@pytest.fixture(scope="module")
+def ambient_delayed_model(model_config):
+    """Sigma from depth with a fixed cavity pressure (chosen for the trim), delayed cavity."""
+    from supercav_cli.config.physics import build_model
+
+    env = model_config.environment
+    env = env.model_copy(update={"cavitation": env.cavitation.model_copy(
+        update={"memory": "delayed", "model": "ambient", "cavity_pressure": "fixed"})})
+    return build_model(model_config.model_copy(update={"environment": env}))
+
+
+def test_a_straight_climb_sizes_the_section_with_the_sigma_of_its_formation(
+        ambient_delayed_model):
+    """Climbing straight at 3 deg (level body, w = -V sin(gamma) up): with the cavity
+    pressure fixed for the trim at 85 m/s, sigma = 0.02 - 2 g z / V^2. The transom's section
+    formed L cos(gamma) / V ago, lower by V sin(gamma) of that: its radius is the one at that
+    deeper sigma, not at the present one (the quasi-steady cavity's)."""
+    m, gamma, g = ambient_delayed_model, math.radians(3.0), 9.81
+    v_body = np.array([V * math.cos(gamma), 0.0, V * math.sin(gamma)])
+    u = np.zeros(m.n_controls)
+
+    def history(t):
+        t = np.asarray(t, float)
+        return states_of(t, 0.0, np.outer(t, v_body), v_body), np.tile(u, (len(t), 1))
+
+    times = np.array([0.3, 0.6])
+    res = delayed_cavity(m, times, history)
+    age = L * math.cos(gamma) / V
+    np.testing.assert_allclose(res.age, age, rtol=1e-9)
+    z_then = V * math.sin(gamma) * (times - age)
+    sigma_then = 0.02 - 2 * g * z_then / V**2
+    h = [HULL_R - (spec_radius(L * math.cos(gamma), s) - L * math.sin(gamma)) * math.cos(gamma)
+         for s in sigma_then]
+    np.testing.assert_allclose(res.h_p, h, rtol=1e-8)
+    sigma_now = 0.02 - 2 * g * V * math.sin(gamma) * times / V**2
+    h_now = [HULL_R - (spec_radius(L * math.cos(gamma), s) - L * math.sin(gamma)) *
+             math.cos(gamma) for s in sigma_now]
+    np.testing.assert_allclose(res.quasi_steady_h_p, h_now, rtol=1e-8)
+    assert np.all(np.abs(res.h_p - res.quasi_steady_h_p) > 1e-5)
+
+
+def test_a_section_older_than_the_search_window_is_refused(model):
+    history = turn_history(model, 0.5)
+    with pytest.raises(ValueError, match="the station's section is older than max_age"):
+        delayed_cavity(model, np.array([0.0]), history, max_age=0.5 * L / V)
