@@ -10,6 +10,7 @@ import pytest
 
 from supercav_cli.model.memory import delayed_cavity
 from supercav_cli.model.states import STATE
+from helpers.scopes import shared
 
 V, L, HULL_R = 85.0, 4.0, 0.1  # m/s; cavitator to transom, m; hull radius, m
 POS, VEL, RATE, ATT = STATE.slices("position", "velocity", "rate", "attitude")
@@ -206,7 +207,7 @@ def test_the_fins_see_the_section_formed_at_the_fins_in_a_steady_turn(model, del
     assert res.immersion[0][1] == pytest.approx(res.immersion[0][3], abs=1e-12)
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope=shared("module"))
 def ambient_delayed_model(model_config):
     """Sigma from depth with a fixed cavity pressure (chosen for the trim), delayed cavity."""
     from supercav_cli.config.physics import build_model
