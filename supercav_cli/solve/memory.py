@@ -69,7 +69,7 @@ class Links:
     t = 0, W_pk = m(y_0, u_before) with r_N moved back by v_N (a_k - s_p T). The blocks are
     grouped by the source's degree (or the history), one block function per group."""
 
-    def __init__(self, ctx, scheme, memory, mapping, blend=None):
+    def __init__(self, ctx, scheme, memory, mapping, blend):
         self.ctx, self.scheme, self.memory, self.map = ctx, scheme, memory, mapping
         self.n_stations = mapping.shape[1]
         self.n_m = memory.quantities.size1_out(0)
@@ -86,14 +86,11 @@ class Links:
     def seen(self, w_scaled, y, u):
         """What the dynamics read at a point: blend * m + (1 - blend) * m_qs, with m_qs the
         past of a straight flight at the present state (r_N - v_N a_k, v_N, sigma), for which
-        the delayed cavity is the quasi-steady one (blend = 1 without a homotopy)."""
+        the delayed cavity is the quasi-steady one (blend 1: the delayed cavity alone)."""
         q = self.quantities(y, u)
         ages = self.delays(y)
         out = []
         for k, m in enumerate(self.unknowns(w_scaled)):
-            if self.blend is None:
-                out.append(m)
-                continue
             m_qs = ca.vertcat(q[0:3] - q[3:6] * ages[k], q[3:])
             out.append(self.blend * m + (1 - self.blend) * m_qs)
         return out

@@ -250,5 +250,34 @@ def test_a_straight_climb_sizes_the_section_with_the_sigma_of_its_formation(
 
 def test_a_section_older_than_the_search_window_is_refused(model):
     history = turn_history(model, 0.5)
-    with pytest.raises(ValueError, match="the station's section is older than max_age"):
+    with pytest.raises(ValueError, match="^the station's section is older than max_age: raise it$"):
         delayed_cavity(model, np.array([0.0]), history, max_age=0.5 * L / V)
+
+
+def test_a_ventilated_straight_flight_is_the_quasi_steady_cavity_at_its_gas_flow(model_config):
+    """Level straight flight with sideslip and a steady gas flow: sigma (and so the cavity)
+    is the same at every time, so the delayed transom contact equals the quasi-steady one,
+    and both depend on the flow (more gas: a lower sigma, a larger cavity, less immersion)."""
+    from supercav_cli.config.physics import build_model
+
+    env = model_config.environment
+    env = env.model_copy(update={"cavitation": env.cavitation.model_copy(
+        update={"memory": "delayed", "model": "ambient", "cavity_pressure": "ventilated"})})
+    m = build_model(model_config.model_copy(update={"environment": env}))
+    beta = math.radians(1.0)
+    v_body = np.array([V * math.cos(beta), V * math.sin(beta), 0.0])
+
+    def flight(flow):
+        u = np.zeros(m.n_controls)
+        u[m.control_index("ventilation")] = flow
+
+        def history(t):
+            t = np.asarray(t, float)
+            return states_of(t, 0.0, np.outer(t, v_body), v_body), np.tile(u, (len(t), 1))
+
+        return delayed_cavity(m, np.array([0.2, 0.4]), history)
+
+    low, high = flight(0.2), flight(1.0)
+    for res in (low, high):
+        np.testing.assert_allclose(res.h_p, res.quasi_steady_h_p, atol=1e-12)
+    assert np.all(high.h_p < low.h_p - 1e-4)

@@ -19,6 +19,7 @@ from supercav_cli.solve.transcription import TranscribedProblem
 from helpers.scopes import shared
 
 T_FINAL = 0.6  # s: the first interval (0.12 s) holds queries before t = 0 (ages ~45 ms)
+TIME_SCALE = 2.5  # s: the NLP's unknown of T is T / 2.5
 NODES = np.array([0.0, 0.2, 0.45, 0.7, 1.0])
 SIGMA = 0.02  # the default model's fixed cavitation number
 # cubics in physical time t: the CG position (x, z) and the body velocity (u, w)
@@ -75,11 +76,12 @@ def expected_links(model, points):
 
 def problem(ocp, states, memory=True):
     mesh = Mesh(NODES, 3)
-    tp0 = TranscribedProblem(ocp, mesh, "radau", "linear", time_scale=1.0, memory=memory)
+    tp0 = TranscribedProblem(ocp, mesh, "radau", "linear", time_scale=TIME_SCALE,
+                             memory=memory)
     if not memory:
         return tp0
     mapping = link_map(ocp.memory, tp0.scheme, T_FINAL, states, NODES)
-    return TranscribedProblem(ocp, mesh, "radau", "linear", time_scale=1.0,
+    return TranscribedProblem(ocp, mesh, "radau", "linear", time_scale=TIME_SCALE,
                               memory_map=mapping)
 
 
@@ -107,6 +109,14 @@ def test_link_rows_vanish_at_the_delayed_values_worked_out_by_hand(delayed_dive,
     x = tp.pack(T_FINAL, states.T, controls_for(tp), links=w_scaled)
     for name, rows in link_rows(tp, x).items():
         np.testing.assert_allclose(rows, 0.0, atol=1e-10, err_msg=name)
+    # the rows' times (for the diagnostics): each point's own, 7 rows per point and station
+    for name, (times, states_of_rows) in tp.row_info.items():
+        if name.startswith(MEMORY_PREFIX):
+            assert set(np.round(times, 12)) <= set(np.round(tp.points, 12))
+            assert len(times) % 7 == 0 and np.all(states_of_rows == -1)
+            assert np.all(times.reshape(-1, 7) == times.reshape(-1, 7)[:, :1])
+    assert sum(len(t) for n, (t, _) in tp.row_info.items() if n.startswith(MEMORY_PREFIX)) == \
+        14 * len(tp.points)
     # pack's own links (the default) are those values
     np.testing.assert_allclose(tp.pack(T_FINAL, states.T, controls_for(tp)), x, atol=1e-10)
     # one unknown moved by 0.01 (scaled) moves its own row by 0.01 and no other
