@@ -192,6 +192,8 @@ def test_the_fins_see_the_section_formed_at_the_fins_in_a_steady_turn(model, del
     history = turn_history(model, rate)
     res = delayed_cavity(model, np.array([0.0, 0.3]), history)
     np.testing.assert_array_equal(res.time, [0.0, 0.3])
+    one = delayed_cavity(model, np.array([0.3]), history)  # a single time: the same numbers
+    np.testing.assert_allclose(one.immersion[0], res.immersion[1], atol=1e-12)
     args, ages = _memory_inputs(delayed_model, history, 0.0)
     x_n = model.geometry.r_cavitator[0]
     np.testing.assert_allclose(ages, [(x_n - model.fins[0].root[0]) / V, L / V], rtol=1e-12)
