@@ -42,7 +42,7 @@ def trim(cfg, model, heading=0.0):
     """Solve the configured trim; raises TrimNotFound."""
     t = cfg.trim
     return solve_trim(model, t.speed, heading, t.extra_condition, math.radians(t.max_pitch_deg),
-                      t.solver.model_dump(exclude={"final"}))
+                      t.solver.ipopt())
 
 
 # ============================================================================ maneuvers
@@ -293,7 +293,7 @@ class FamilySolver:
         separate = mcfg.continuation.transcription is not None or \
             mcfg.continuation.intervals is not None
         options = mcfg.solver.for_final_solve() if final and separate else \
-            mcfg.solver.model_dump(exclude={"final"})
+            mcfg.solver.ipopt()
         return OcpSolver(self.maneuver.ocp, mesh, transcription.scheme, options,
                          time_scale=mcfg.final_time.guess, compiler=self.compiler,
                          controls=transcription.control_layout, memory_map=memory_map,
@@ -356,6 +356,24 @@ class FamilySolver:
         spent = (solution.nlp.iterations, solution.nlp.wall_time)
         return (solution.trajectory if solution.success else guess), spent
 
+    def _delayed_solve(self, solver, guess):
+        """A delayed-cavity solve: solver.quasi_newton_first iterations with IPOPT's L-BFGS
+        Hessian, then the exact Hessian from that iterate (unless L-BFGS converged).
+        Measured on the ventilated delayed 90 deg intercept from its quasi-steady optimum:
+        the exact Hessian alone crawled (not converged, 2038 iterations, 681 s); 300 L-BFGS
+        iterations, then the exact Hessian: converged. The solution carries the iterations
+        and time of both."""
+        first_n = self.mcfg.solver.quasi_newton_first
+        if not first_n:
+            return solver.solve(guess)
+        first = solver.solve(guess, max_iter=first_n, quasi_newton=True)
+        if first.success:
+            return first
+        solution = solver.solve_from(first.nlp.x)
+        solution.nlp.iterations += first.nlp.iterations
+        solution.nlp.wall_time += first.nlp.wall_time
+        return solution
+
     def solver_on(self, mesh, guess=None):
         """The maneuver's transcription on ``mesh``, built once per mesh (and, with the
         delayed cavity, per map of the guess's queries)."""
@@ -375,7 +393,8 @@ class FamilySolver:
         if self._memory_map(mesh, guess) is not None:  # no delayed NLP built for the old guess
             guess, before = self._quasi_steady_first(mesh, guess)
         solver = self.solver_on(mesh, guess)
-        solution = solver.solve(guess)
+        solution = self._delayed_solve(solver, guess) if self.maneuver.ocp.memory is not None \
+            else solver.solve(guess)
         if not solution.success and self.maneuver.ocp.memory is not None:
             solution = self._blend_in_memory(solver, guess)
         solution.nlp.iterations += before[0]

@@ -392,10 +392,22 @@ class IpoptOptions(Strict):
     # what changes in the solves with the maneuver's transcription that start from the
     # continuation's solution (when continuation.transcription is set); see solve/ipopt.py
     final: FinalSolve = FinalSolve()
+    # delayed cavity: iterations of IPOPT's limited-memory (L-BFGS) Hessian before the exact
+    # one, from the quasi-steady optimum (0: the exact Hessian only). Measured on the
+    # ventilated delayed 90 deg intercept: with the exact Hessian IPOPT regularizes it by up
+    # to 100 on every iteration (the fins' force is strongly concave in the position of their
+    # delayed section) and crawls (not converged in 2000 iterations); L-BFGS needs no
+    # regularization and reaches the optimum's neighbourhood in 300, the exact Hessian then
+    # converges from there (api.FamilySolver)
+    quasi_newton_first: Count(ge=0, le=100_000) = 300
+
+    def ipopt(self):
+        """The options that go to IPOPT (solve/ipopt.py ipopt_options)."""
+        return self.model_dump(exclude={"final", "quasi_newton_first"})
 
     def for_final_solve(self):
         """The options of a solve from a neighbouring solution: ``final`` applied."""
-        return {**self.model_dump(exclude={"final"}), **self.final.model_dump()}
+        return {**self.ipopt(), **self.final.model_dump()}
 
 
 class Trim(Strict):

@@ -7,6 +7,11 @@ import numpy as np
 from supercav_cli.solve.ipopt import NlpResult, NlpSolver, ipopt_options
 from supercav_cli.solve.transcription import TranscribedProblem
 
+# IPOPT's limited-memory quasi-Newton Hessian (L-BFGS, positive definite: no inertia
+# correction), for the first part of a delayed-cavity solve (api.FamilySolver)
+QUASI_NEWTON = {"ipopt.hessian_approximation": "limited-memory",
+                "ipopt.limited_memory_max_history": 20}
+
 
 @dataclass
 class OcpSolution:
@@ -66,7 +71,7 @@ class OcpSolver:
         options["extra"] = {**options.get("extra", {}), **derivatives}
         self._options = options
         self.nlp = NlpSolver(tp.nlp, ipopt_options(**options))
-        self._limited = {}  # max_iter -> the same NLP with a smaller iteration budget (~7 ms)
+        self._limited = {}  # (max_iter, quasi_newton) -> the NLP with those options (~7 ms)
 
     @property
     def ocp(self):
@@ -76,25 +81,35 @@ class OcpSolver:
     def mesh(self):
         return self.problem.mesh
 
-    def _solver(self, max_iter):
-        if max_iter is None or max_iter >= self._options.get("max_iter", np.inf):
+    def _solver(self, max_iter, quasi_newton=False):
+        if not quasi_newton and (max_iter is None
+                                 or max_iter >= self._options.get("max_iter", np.inf)):
             return self.nlp
-        if max_iter not in self._limited:
-            self._limited[max_iter] = NlpSolver(self.problem.nlp, ipopt_options(
-                **{**self._options, "max_iter": int(max_iter)}))
-        return self._limited[max_iter]
+        key = (max_iter, quasi_newton)
+        if key not in self._limited:
+            options = {**self._options}
+            if max_iter is not None:
+                options["max_iter"] = int(max_iter)
+            if quasi_newton:  # IPOPT's L-BFGS in place of the exact Hessian
+                options["extra"] = {**options["extra"], **QUASI_NEWTON}
+            self._limited[key] = NlpSolver(self.problem.nlp, ipopt_options(**options))
+        return self._limited[key]
 
-    def solve(self, guess, max_iter=None):
+    def solve(self, guess, max_iter=None, quasi_newton=False):
         """Solve from a guess (a Trajectory on any points, resampled onto this problem's);
         ``max_iter`` lowers the configured iteration budget (for extra starts that are only
-        worth a bounded effort)."""
+        worth a bounded effort); ``quasi_newton``: with a limited-memory Hessian."""
+        tp = self.problem
+        t_guess, states, controls = tp.guess_from(guess)
+        return self.solve_from(tp.pack(t_guess, states.T, controls.T), max_iter, quasi_newton)
+
+    def solve_from(self, x0, max_iter=None, quasi_newton=False):
+        """Solve from a decision vector of this problem (e.g. another solve's iterate)."""
         tp = self.problem
         lbx, ubx, lbg, ubg = tp.bounds()
-        t_guess, states, controls = tp.guess_from(guess)
-        x0 = tp.pack(t_guess, states.T, controls.T)
         x0 = np.clip(x0, lbx, ubx)
         p = tp.params()
-        res = self._solver(max_iter).solve(x0, lbx, ubx, lbg, ubg, p=p)
+        res = self._solver(max_iter, quasi_newton).solve(x0, lbx, ubx, lbg, ubg, p=p)
         return self.solution(res, p, lbg, ubg)
 
     def solution(self, res, p, lbg, ubg):

@@ -894,6 +894,13 @@ cases:
   - solver.max_iter
   - greater than 0
   why: zero iterations
+- file: maneuver/solver_quasi_newton_negative.yaml
+  command: dive --maneuver {file} --nodes 4
+  code: 2
+  expect:
+  - solver.quasi_newton_first
+  - greater than or equal to 0
+  why: a negative number of L-BFGS iterations for the delayed cavity
 - file: maneuver/solver_unknown_option.yaml
   command: dive --maneuver {file} --nodes 4
   code: 2
