@@ -11,6 +11,15 @@ from supercav_cli.solve.transcription import TranscribedProblem
 # correction), for the first part of a delayed-cavity solve (api.FamilySolver)
 QUASI_NEWTON = {"ipopt.hessian_approximation": "limited-memory",
                 "ipopt.limited_memory_max_history": 20}
+# a solve that continues another's iterate with its multipliers: IPOPT starts from them with a
+# small barrier instead of pushing the iterate off its active bounds. Measured after 300
+# L-BFGS iterations of the (c) delayed intercept: the exact Hessian converged in 78
+# iterations (21 s) this way, in 643 (250 s) from the iterate alone
+WARM_START = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
+              "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_bound_frac": 1e-9,
+              "ipopt.warm_start_slack_bound_push": 1e-9,
+              "ipopt.warm_start_slack_bound_frac": 1e-9,
+              "ipopt.warm_start_mult_bound_push": 1e-9}
 
 
 @dataclass
@@ -81,17 +90,19 @@ class OcpSolver:
     def mesh(self):
         return self.problem.mesh
 
-    def _solver(self, max_iter, quasi_newton=False):
-        if not quasi_newton and (max_iter is None
-                                 or max_iter >= self._options.get("max_iter", np.inf)):
+    def _solver(self, max_iter, quasi_newton=False, warm=False):
+        if not quasi_newton and not warm and (max_iter is None or max_iter >= self._options.get(
+                "max_iter", np.inf)):
             return self.nlp
-        key = (max_iter, quasi_newton)
+        key = (max_iter, quasi_newton, warm)
         if key not in self._limited:
             options = {**self._options}
             if max_iter is not None:
                 options["max_iter"] = int(max_iter)
             if quasi_newton:  # IPOPT's L-BFGS in place of the exact Hessian
                 options["extra"] = {**options["extra"], **QUASI_NEWTON}
+            if warm:
+                options["extra"] = {**options["extra"], **WARM_START}
             self._limited[key] = NlpSolver(self.problem.nlp, ipopt_options(**options))
         return self._limited[key]
 
@@ -103,13 +114,16 @@ class OcpSolver:
         t_guess, states, controls = tp.guess_from(guess)
         return self.solve_from(tp.pack(t_guess, states.T, controls.T), max_iter, quasi_newton)
 
-    def solve_from(self, x0, max_iter=None, quasi_newton=False):
-        """Solve from a decision vector of this problem (e.g. another solve's iterate)."""
+    def solve_from(self, x0, max_iter=None, quasi_newton=False, multipliers=None):
+        """Solve from a decision vector of this problem (e.g. another solve's iterate);
+        ``multipliers``: that solve's (lam_x, lam_g), for a warm start (WARM_START)."""
         tp = self.problem
         lbx, ubx, lbg, ubg = tp.bounds()
         x0 = np.clip(x0, lbx, ubx)
         p = tp.params()
-        res = self._solver(max_iter, quasi_newton).solve(x0, lbx, ubx, lbg, ubg, p=p)
+        lam_x, lam_g = multipliers if multipliers is not None else (None, None)
+        res = self._solver(max_iter, quasi_newton, warm=multipliers is not None).solve(
+            x0, lbx, ubx, lbg, ubg, p=p, lam_x0=lam_x, lam_g0=lam_g)
         return self.solution(res, p, lbg, ubg)
 
     def solution(self, res, p, lbg, ubg):
