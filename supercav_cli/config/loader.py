@@ -590,12 +590,16 @@ def value_locations(source, overrides=None):
     """A function of a dotted maneuver-file key giving where its value was set: the line of
     ``source``, or the option or sweep line of an override ({key path: (location, label)})."""
     def where(key):
-        loc = tuple(key.split("."))
-        for path, option in (overrides or {}).items():
-            if loc[:len(path)] == path:
-                return option[0] if isinstance(option, tuple) else option
-        return _located(source, *loc)
+        return _override_or_line(source, overrides, *key.split("."))
     return where
+
+
+def _override_or_line(source, overrides, *loc):
+    """The location of the value at the key path ``loc``: an override's option, else its line."""
+    for path, option in (overrides or {}).items():
+        if loc[:len(path)] == path:
+            return option[0] if isinstance(option, tuple) else option
+    return _located(source, *loc)
 
 
 def check_maneuver(mcfg, cfg, source, overrides=None, swept=None):
@@ -609,10 +613,7 @@ def check_maneuver(mcfg, cfg, source, overrides=None, swept=None):
     from supercav_cli.families import family
 
     def located(source, *loc):
-        for key, option in (overrides or {}).items():
-            if loc[:len(key)] == key:
-                return option[0] if isinstance(option, tuple) else option
-        return _located(source, *loc)
+        return _override_or_line(source, overrides, *loc)
     controls = cfg.control_names()
     if cfg.environment.cavitation.memory == "delayed":
         from supercav_cli.solve.schemes import SCHEMES

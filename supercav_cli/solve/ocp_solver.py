@@ -80,7 +80,7 @@ class OcpSolver:
         options["extra"] = {**options.get("extra", {}), **derivatives}
         self._options = options
         self.nlp = NlpSolver(tp.nlp, ipopt_options(**options))
-        self._limited = {}  # (max_iter, quasi_newton) -> the NLP with those options (~7 ms)
+        self._limited = {}  # (max_iter, quasi_newton, warm) -> the NLP with those options
 
     @property
     def ocp(self):
