@@ -25,7 +25,7 @@ from supercav_cli.solve.flight_memory import MemorySimulator
 from supercav_cli.solve.memory import link_map, map_fits
 from supercav_cli.solve.mesh import Mesh
 from supercav_cli.solve.ocp_solver import OcpSolver
-from supercav_cli.solve.schemes import make_scheme
+from supercav_cli.solve.schemes import SCHEMES, make_scheme
 from supercav_cli.solve.refine import RefinementSettings, RefinementStep, refine_until_verified
 from supercav_cli.solve.trim import solve_trim
 from supercav_cli.solve.verify import Simulator, flight_check
@@ -390,12 +390,13 @@ class FamilySolver:
         the delayed cavity, solved again on the solution's own map of the queries while they
         moved out of theirs (solve/memory.map_fits; at most MEMORY_RESOLVES times)."""
         before = (0, 0.0)  # the quasi-steady solve's iterations and time
-        if self._memory_map(mesh, guess) is not None:  # no delayed NLP built for the old guess
+        delayed = self.maneuver.ocp.memory is not None and SCHEMES[
+            self.mcfg.transcription.scheme].supports_memory
+        if delayed:  # no delayed NLP built for the old guess
             guess, before = self._quasi_steady_first(mesh, guess)
         solver = self.solver_on(mesh, guess)
-        solution = self._delayed_solve(solver, guess) if self.maneuver.ocp.memory is not None \
-            else solver.solve(guess)
-        if not solution.success and self.maneuver.ocp.memory is not None:
+        solution = self._delayed_solve(solver, guess) if delayed else solver.solve(guess)
+        if not solution.success and delayed:
             solution = self._blend_in_memory(solver, guess)
         solution.nlp.iterations += before[0]
         solution.nlp.wall_time += before[1]
