@@ -72,6 +72,29 @@ def test_serial_process_pool_and_dask_agree(tmp_path):
             np.testing.assert_array_equal(other_table[column], table[column])
 
 
+def test_the_output_is_rewritten_only_when_a_case_is_new(tmp_path, monkeypatch):
+    """The watcher looks for new cases every second; a look that finds none must not rewrite
+    the whole file (that was 16 % of `supercav report`'s CPU)."""
+    from supercav_cli.sweep import runner, store
+
+    found, merge = [], store.merge
+
+    def counting_merge(output, sweep, sweep_path, parts_dir, *args, **kwargs):
+        found.append(len(list(parts_dir.glob("case_*.h5"))))
+        return merge(output, sweep, sweep_path, parts_dir, *args, **kwargs)
+
+    monkeypatch.setattr(runner.store, "merge", counting_merge)
+    sweep = write_sweep(tmp_path, SMALL.replace("  - [9.0]\n", ""))
+    start = time.perf_counter()
+    rows, _ = run_sweep(sweep, tmp_path / "s.h5")
+    assert len(rows) == 2 and all(r["converged"] for r in rows.values())
+    # the first look writes the (empty) file at once; every later rewrite has a new case
+    assert found and all(n > 0 for n in found[1:]), found
+    assert len(found) <= 3, f"{len(found)} rewrites in {time.perf_counter() - start:.1f} s"
+    with h5py.File(tmp_path / "s.h5") as h5:
+        assert h5.attrs["cases_done"] == 2
+
+
 def test_sigkill_leaves_readable_file_and_resume_completes(tmp_path):
     values = [float(v) for v in range(2, 25, 2)]  # 80 intervals: slow enough to be caught
     sweep = write_sweep(tmp_path, SMALL.replace("  - [3.0, 6.0]\n  - [9.0]\n",
