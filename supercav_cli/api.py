@@ -356,17 +356,18 @@ class FamilySolver:
         spent = (solution.nlp.iterations, solution.nlp.wall_time)
         return (solution.trajectory if solution.success else guess), spent
 
-    def _delayed_solve(self, solver, guess):
+    def _delayed_solve(self, solver, guess, near=False):
         """A delayed-cavity solve: solver.quasi_newton_first iterations with IPOPT's L-BFGS
         Hessian, then the exact Hessian from that iterate (unless L-BFGS converged).
         Measured on the ventilated delayed 90 deg intercept from its quasi-steady optimum:
         the exact Hessian alone crawled (not converged, 2038 iterations, 681 s); 300 L-BFGS
         iterations, then the exact Hessian warm-started with their multipliers: converged in
-        78 more. The solution carries the iterations and time of both."""
+        78 more. ``near``: the guess is a delayed optimum on another mesh (NEAR_OPTIMUM).
+        The solution carries the iterations and time of both."""
         first_n = self.mcfg.solver.quasi_newton_first
         if not first_n:
-            return solver.solve(guess)
-        first = solver.solve(guess, max_iter=first_n, quasi_newton=True)
+            return solver.solve(guess, near=near)
+        first = solver.solve(guess, max_iter=first_n, quasi_newton=True, near=near)
         if first.success:
             return first
         solution = solver.solve_from(first.nlp.x, multipliers=(first.nlp.lam_x, first.nlp.lam_g))
@@ -385,17 +386,25 @@ class FamilySolver:
                                              memory_map=memory_map)
         return self._solvers[key]
 
-    def solve_final(self, mesh, guess):
+    def solve_final(self, mesh, guess, guess_is_delayed=False):
         """(solver, solution) of the maneuver's transcription on ``mesh`` from ``guess``; with
         the delayed cavity, solved again on the solution's own map of the queries while they
-        moved out of theirs (solve/memory.map_fits; at most MEMORY_RESOLVES times)."""
+        moved out of theirs (solve/memory.map_fits; at most MEMORY_RESOLVES times).
+        ``guess_is_delayed``: the guess is a delayed optimum on another mesh (a refinement),
+        so the delayed solve starts from it, with a small first barrier (NEAR_OPTIMUM),
+        rather than from the quasi-steady optimum. Measured on the refined mesh (105
+        intervals) of the ventilated delayed 90 deg intercept: from the quasi-steady optimum
+        the L-BFGS and exact stages failed (the homotopy then ran for more than 10 minutes);
+        from the coarser delayed optimum with IPOPT's default start too (767 exact
+        iterations, wall-time limit); with the small barrier they converged (300 + 450)."""
         before = (0, 0.0)  # the quasi-steady solve's iterations and time
         delayed = self.maneuver.ocp.memory is not None and SCHEMES[
             self.mcfg.transcription.scheme].supports_memory
-        if delayed:  # no delayed NLP built for the old guess
+        if delayed and not guess_is_delayed:  # no delayed NLP built for the old guess
             guess, before = self._quasi_steady_first(mesh, guess)
         solver = self.solver_on(mesh, guess)
-        solution = self._delayed_solve(solver, guess) if delayed else solver.solve(guess)
+        solution = self._delayed_solve(solver, guess, near=guess_is_delayed) if delayed \
+            else solver.solve(guess)
         if not solution.success and delayed:
             solution = self._blend_in_memory(solver, guess)
         solution.nlp.iterations += before[0]
@@ -479,7 +488,7 @@ class FamilySolver:
 
         def solve_on(mesh, guess):
             start = time.perf_counter()
-            sol = self.solve_final(mesh, guess)[1]
+            sol = self.solve_final(mesh, guess, guess_is_delayed=True)[1]
             if on_stage:
                 on_stage(Stage(value, sol.success, sol.status, sol.nlp.iterations,
                                time.perf_counter() - start, sol.t_final,

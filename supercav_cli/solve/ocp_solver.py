@@ -20,6 +20,12 @@ WARM_START = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
               "ipopt.warm_start_slack_bound_push": 1e-9,
               "ipopt.warm_start_slack_bound_frac": 1e-9,
               "ipopt.warm_start_mult_bound_push": 1e-9}
+# a solve from a point near an optimum but without its multipliers (a delayed optimum on a
+# coarser mesh, a refinement): a small first barrier keeps the point instead of pushing it
+# off its bounds. Measured on the refined mesh (105 intervals) of the (c) delayed intercept:
+# 300 L-BFGS iterations with IPOPT's default start, then the exact Hessian, failed (767
+# iterations, wall-time limit); with this start the same two stages converged (300 + 450)
+NEAR_OPTIMUM = {"ipopt.mu_init": 1e-5, "ipopt.bound_push": 1e-8, "ipopt.bound_frac": 1e-8}
 
 
 @dataclass
@@ -80,7 +86,7 @@ class OcpSolver:
         options["extra"] = {**options.get("extra", {}), **derivatives}
         self._options = options
         self.nlp = NlpSolver(tp.nlp, ipopt_options(**options))
-        self._limited = {}  # (max_iter, quasi_newton, warm) -> the NLP with those options
+        self._limited = {}  # (max_iter, quasi_newton, start) -> the NLP with those options
 
     @property
     def ocp(self):
@@ -90,31 +96,36 @@ class OcpSolver:
     def mesh(self):
         return self.problem.mesh
 
-    def _solver(self, max_iter, quasi_newton=False, warm=False):
-        if not quasi_newton and not warm and (max_iter is None or max_iter >= self._options.get(
-                "max_iter", np.inf)):
+    def _solver(self, max_iter, quasi_newton=False, start="cold"):
+        """The NLP with the configured IPOPT options, or with a lower iteration budget, the
+        L-BFGS Hessian, or a ``start`` "near" (NEAR_OPTIMUM) or "warm" (WARM_START)."""
+        if not quasi_newton and start == "cold" and (
+                max_iter is None or max_iter >= self._options.get("max_iter", np.inf)):
             return self.nlp
-        key = (max_iter, quasi_newton, warm)
+        key = (max_iter, quasi_newton, start)
         if key not in self._limited:
             options = {**self._options}
             if max_iter is not None:
                 options["max_iter"] = int(max_iter)
             if quasi_newton:  # IPOPT's L-BFGS in place of the exact Hessian
                 options["extra"] = {**options["extra"], **QUASI_NEWTON}
-            if warm:
-                options["extra"] = {**options["extra"], **WARM_START}
+            if start != "cold":
+                options["extra"] = {**options["extra"],
+                                    **{"near": NEAR_OPTIMUM, "warm": WARM_START}[start]}
             self._limited[key] = NlpSolver(self.problem.nlp, ipopt_options(**options))
         return self._limited[key]
 
-    def solve(self, guess, max_iter=None, quasi_newton=False):
+    def solve(self, guess, max_iter=None, quasi_newton=False, near=False):
         """Solve from a guess (a Trajectory on any points, resampled onto this problem's);
         ``max_iter`` lowers the configured iteration budget (for extra starts that are only
-        worth a bounded effort); ``quasi_newton``: with a limited-memory Hessian."""
+        worth a bounded effort); ``quasi_newton``: with a limited-memory Hessian; ``near``:
+        the guess is near an optimum (NEAR_OPTIMUM)."""
         tp = self.problem
         t_guess, states, controls = tp.guess_from(guess)
-        return self.solve_from(tp.pack(t_guess, states.T, controls.T), max_iter, quasi_newton)
+        return self.solve_from(tp.pack(t_guess, states.T, controls.T), max_iter, quasi_newton,
+                               near=near)
 
-    def solve_from(self, x0, max_iter=None, quasi_newton=False, multipliers=None):
+    def solve_from(self, x0, max_iter=None, quasi_newton=False, multipliers=None, near=False):
         """Solve from a decision vector of this problem (e.g. another solve's iterate);
         ``multipliers``: that solve's (lam_x, lam_g), for a warm start (WARM_START)."""
         tp = self.problem
@@ -122,7 +133,8 @@ class OcpSolver:
         x0 = np.clip(x0, lbx, ubx)
         p = tp.params()
         lam_x, lam_g = multipliers if multipliers is not None else (None, None)
-        res = self._solver(max_iter, quasi_newton, warm=multipliers is not None).solve(
+        start = "warm" if multipliers is not None else "near" if near else "cold"
+        res = self._solver(max_iter, quasi_newton, start).solve(
             x0, lbx, ubx, lbg, ubg, p=p, lam_x0=lam_x, lam_g0=lam_g)
         return self.solution(res, p, lbg, ubg)
 
