@@ -10,7 +10,9 @@ from supercav_cli import api
 
 @pytest.fixture(scope="module")
 def dive(model_config, model, trim85):
-    mcfg, src = api.load_maneuver("dive", overrides={"grid.intervals": (20, "test")},
+    # interpreted derivatives: a 20-interval dive solves faster than its blocks compile
+    mcfg, src = api.load_maneuver("dive", overrides={"grid.intervals": (20, "test"),
+                                                     "compiled_code.enabled": (False, "test")},
                                   cfg=model_config)
     (run,) = api.run_family(model_config, model, mcfg, src, [10.0], trim_result=trim85)
     assert run.converged
