@@ -393,7 +393,8 @@ class IpoptOptions(Strict):
     # continuation's solution (when continuation.transcription is set); see solve/ipopt.py
     final: FinalSolve = FinalSolve()
     # delayed cavity: iterations of IPOPT's limited-memory (L-BFGS) Hessian before the exact
-    # one, from the quasi-steady optimum (0: the exact Hessian only). Measured on the
+    # one, from the quasi-steady optimum (on a refined mesh: from the coarser mesh's delayed
+    # optimum) (0: the exact Hessian only). Measured on the
     # ventilated delayed 90 deg intercept: with the exact Hessian IPOPT regularizes it by up
     # to 100 on every iteration (the fins' force is strongly concave in the position of their
     # delayed section) and crawls (not converged in 2000 iterations); L-BFGS needs no

@@ -26,6 +26,7 @@ WARM_START = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
 # 300 L-BFGS iterations with IPOPT's default start, then the exact Hessian, failed (767
 # iterations, wall-time limit); with this start the same two stages converged (300 + 450)
 NEAR_OPTIMUM = {"ipopt.mu_init": 1e-5, "ipopt.bound_push": 1e-8, "ipopt.bound_frac": 1e-8}
+STARTS = {"cold": {}, "near": NEAR_OPTIMUM, "warm": WARM_START}  # IPOPT options of each start
 
 
 @dataclass
@@ -98,7 +99,7 @@ class OcpSolver:
 
     def _solver(self, max_iter, quasi_newton=False, start="cold"):
         """The NLP with the configured IPOPT options, or with a lower iteration budget, the
-        L-BFGS Hessian, or a ``start`` "near" (NEAR_OPTIMUM) or "warm" (WARM_START)."""
+        L-BFGS Hessian, or another ``start`` (STARTS)."""
         if not quasi_newton and start == "cold" and (
                 max_iter is None or max_iter >= self._options.get("max_iter", np.inf)):
             return self.nlp
@@ -109,9 +110,7 @@ class OcpSolver:
                 options["max_iter"] = int(max_iter)
             if quasi_newton:  # IPOPT's L-BFGS in place of the exact Hessian
                 options["extra"] = {**options["extra"], **QUASI_NEWTON}
-            if start != "cold":
-                options["extra"] = {**options["extra"],
-                                    **{"near": NEAR_OPTIMUM, "warm": WARM_START}[start]}
+            options["extra"] = {**options["extra"], **STARTS[start]}
             self._limited[key] = NlpSolver(self.problem.nlp, ipopt_options(**options))
         return self._limited[key]
 
