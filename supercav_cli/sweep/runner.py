@@ -247,14 +247,17 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
                   + ("1 chain continues from its last stored case" if len(tasks) == 1 else
                      f"{len(tasks)} chains continue from their last stored case"))
     start = time.perf_counter()
-    seen, merged = set(), {"rows": None}
+    seen, merged = set(), {"rows": None, "appended": False}
 
-    def collect():
+    def collect(final=False):
         """Merge the parts written since the last call into the output; {case: row} of all.
         Without a new part the output is not rewritten (the watcher calls this every second:
-        rewriting the whole file each time was 16 % of `supercav report`'s CPU, measured)."""
+        rewriting the whole file each time was 16 % of `supercav report`'s CPU, measured).
+        The parts are appended to a copy of the output; the ``final`` merge rewrites it case
+        by case (store.merge), so the finished file holds no space left by the appends."""
         new_parts = any(parts_dir.glob("case_*.h5"))
-        if not new_parts and merged["rows"] is not None:
+        compact = final and merged["appended"]
+        if not new_parts and merged["rows"] is not None and not compact:
             return merged["rows"]
         if fresh["pending"]:
             if not new_parts:
@@ -264,7 +267,8 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
             fresh["pending"] = False
         else:
             rows = store.merge(output, sweep, sweep_path, parts_dir, command_line,
-                               extra=extra)
+                               extra=extra, append=not final)
+            merged["appended"] = not final
         merged["rows"] = rows
         for name, row in rows.items():
             if name not in seen:
@@ -301,7 +305,7 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
             for args, kwargs in tasks:
                 run_chain(*args, on_written=merge_now, **kwargs)
         with lock:  # the watcher may be merging too
-            rows = collect()
+            rows = collect(final=True)
     except interrupt.Interrupted as exc:
         stop.set()
         watcher.join()

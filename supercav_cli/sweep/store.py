@@ -1,13 +1,15 @@
 """A sweep's output file: the part file of each finished case, merged into one output.
 
 Every finished case is written by the process that solved it to a part file (atomic) in
-``<output>.parts/``; the main process merges the parts into the output, rewritten atomically
-after each new case, with a labelled ``/summary`` table (one dataset per column on the
+``<output>.parts/``; the main process merges the parts into the output, published atomically
+after each new case (the new case appended to a copy) and rewritten once at the end, with a
+labelled ``/summary`` table (one dataset per column on the
 ``case`` dimension). A sweep killed at any moment leaves a readable output with the cases
 merged so far (layout: docs/hdf5.md).
 """
 
 import json
+import shutil
 from pathlib import Path
 
 import h5py
@@ -95,67 +97,101 @@ def read_solution(output, name, model):
         return None
 
 
-def merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=False, extra=None):
+def merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=False, extra=None,
+          append=False):
     """Rewrite the output (atomically) with every case stored so far plus the new parts
-    (``ignore_old``: only the parts, the old output is replaced)."""
+    (``ignore_old``: only the parts, the old output is replaced).
+
+    ``append``: the new output starts as a byte copy of the old one and only the parts and
+    the summary are written into it; otherwise every stored case is copied group by group,
+    which leaves no unused space in the file. A sweep appends after each case and rewrites
+    once at its end: rewriting after every case made the merges grow with the square of the
+    cases (11 % of the 18-case turn sweep's CPU, measured with py-spy)."""
     output = Path(output)
     parts = {p.stem: p for p in Path(parts_dir).glob("case_*.h5")}
     old = output if output.exists() and not ignore_old else None
     rows = {}
-    with hdf5.atomic_h5(output, overwrite=True) as h5:
-        h5.attrs.update(hdf5.provenance())
-        h5.attrs["kind"] = "sweep"
-        h5.attrs["family"] = sweep.family
-        h5.attrs["parameter"] = sweep.parameter
-        h5.attrs["parameter_key"] = sweep.swept().key
-        h5.attrs["parameter_unit"] = sweep.swept().unit
-        h5.attrs["command_line"] = command_line
-        h5.attrs["sweep"] = Path(sweep_path).read_text()
-        h5.attrs["Conventions"] = "CF-1.8"
-        for key, value in (extra or {}).items():
-            h5.attrs[key] = value
-        if old is not None:
-            with h5py.File(old, "r") as src:
-                for name in src:
-                    if name.startswith("case_") and name not in parts:
-                        hdf5.copy_group(src[name], h5, name)
-                        rows[name] = json.loads(src[name].attrs["summary_row"])
-                if "config" in src.attrs:
-                    h5.attrs["config"] = src.attrs["config"]
-        for name, path in sorted(parts.items()):
-            with h5py.File(path, "r") as src:
-                g = hdf5.copy_group(src["/"], h5, name)
-                for key in list(g.attrs):  # the part's own attributes are written below
-                    del g.attrs[key]
-                for key, value in src.attrs.items():
-                    if key != "config":
-                        g.attrs[key] = value
+    with hdf5.atomic_output(output, overwrite=True) as fobj:
+        if old is not None and append:
+            with open(old, "rb") as src:
+                shutil.copyfileobj(src, fobj)
+            fobj.seek(0)
+        with h5py.File(fobj, "r+" if old is not None and append else "w") as h5:
+            if old is not None and append:
+                for name in [n for n in h5 if n.startswith("case_")]:
+                    if name in parts:  # solved again: the part replaces it
+                        del h5[name]
                     else:
-                        h5.attrs["config"] = value
-                row = summary_row(json.loads(src.attrs["summary"]),
-                                  float(src.attrs["sweep_value"]))
-                g.attrs["summary_row"] = json.dumps(row)
-                rows[name] = row
-        names = [n for n, _, _ in sweep.cases() if n in rows]
-        table = h5.create_group("summary")
-        table.attrs["long_name"] = "one row per solved case, in the sweep file's order"
-        unit = sweep.swept().unit or "1"
-        hdf5.write_columns(table, names, {
-            key: (np.array([rows[n][key] for n in names],
-                           bool if key in ("converged", "verified") else
-                           np.int64 if key in ("iterations_total", "intervals") else float),
-                  units or unit, f"{long_name} ({sweep.parameter})" if key == "value"
-                  else long_name)
-            for key, units, long_name in COLUMNS})
-        h5.attrs["cases_total"] = len(sweep.cases())
-        h5.attrs["cases_done"] = len(names)
-        h5.attrs["converged"] = bool(len(names) == len(sweep.cases())
-                                     and all(rows[n]["converged"] for n in names))
-        h5.attrs["verified"] = bool(h5.attrs["converged"]
-                                    and all(rows[n].get("verified") for n in names))
+                        rows[name] = json.loads(h5[name].attrs["summary_row"])
+                if "summary" in h5:
+                    del h5["summary"]
+            h5.attrs.update(hdf5.provenance())
+            h5.attrs["kind"] = "sweep"
+            h5.attrs["family"] = sweep.family
+            h5.attrs["parameter"] = sweep.parameter
+            h5.attrs["parameter_key"] = sweep.swept().key
+            h5.attrs["parameter_unit"] = sweep.swept().unit
+            h5.attrs["command_line"] = command_line
+            h5.attrs["sweep"] = Path(sweep_path).read_text()
+            h5.attrs["Conventions"] = "CF-1.8"
+            for key, value in (extra or {}).items():
+                h5.attrs[key] = value
+            if old is not None and not append:
+                _copy_cases(old, h5, parts, rows)
+            for name, path in sorted(parts.items()):
+                rows[name] = _add_part(h5, name, path)
+            _write_summary(h5, sweep, rows)
     for path in parts.values():
         path.unlink()
-    return {n: rows[n] for n in names}
+    return {n: rows[n] for n, _, _ in sweep.cases() if n in rows}
+
+
+def _copy_cases(old, h5, parts, rows):
+    """The old output's cases (but those a part replaces) and its config, group by group."""
+    with h5py.File(old, "r") as src:
+        for name in src:
+            if name.startswith("case_") and name not in parts:
+                hdf5.copy_group(src[name], h5, name)
+                rows[name] = json.loads(src[name].attrs["summary_row"])
+        if "config" in src.attrs:
+            h5.attrs["config"] = src.attrs["config"]
+
+
+def _add_part(h5, name, path):
+    """A part file as the case group ``name``; its summary row."""
+    with h5py.File(path, "r") as src:
+        g = hdf5.copy_group(src["/"], h5, name)
+        for key in list(g.attrs):  # the part's own attributes are written below
+            del g.attrs[key]
+        for key, value in src.attrs.items():
+            if key != "config":
+                g.attrs[key] = value
+            else:
+                h5.attrs["config"] = value
+        row = summary_row(json.loads(src.attrs["summary"]), float(src.attrs["sweep_value"]))
+        g.attrs["summary_row"] = json.dumps(row)
+        return row
+
+
+def _write_summary(h5, sweep, rows):
+    """The /summary table and the sweep's totals."""
+    names = [n for n, _, _ in sweep.cases() if n in rows]
+    table = h5.create_group("summary")
+    table.attrs["long_name"] = "one row per solved case, in the sweep file's order"
+    unit = sweep.swept().unit or "1"
+    hdf5.write_columns(table, names, {
+        key: (np.array([rows[n][key] for n in names],
+                       bool if key in ("converged", "verified") else
+                       np.int64 if key in ("iterations_total", "intervals") else float),
+              units or unit, f"{long_name} ({sweep.parameter})" if key == "value"
+              else long_name)
+        for key, units, long_name in COLUMNS})
+    h5.attrs["cases_total"] = len(sweep.cases())
+    h5.attrs["cases_done"] = len(names)
+    h5.attrs["converged"] = bool(len(names) == len(sweep.cases())
+                                 and all(rows[n]["converged"] for n in names))
+    h5.attrs["verified"] = bool(h5.attrs["converged"]
+                                and all(rows[n].get("verified") for n in names))
 
 
 def stored_sweep(output):

@@ -74,23 +74,35 @@ def test_serial_process_pool_and_dask_agree(tmp_path):
 
 def test_the_output_is_rewritten_only_when_a_case_is_new(tmp_path, monkeypatch):
     """The watcher looks for new cases every second; a look that finds none must not rewrite
-    the whole file (that was 16 % of `supercav report`'s CPU)."""
+    the whole file (that was 16 % of `supercav report`'s CPU). A new case is appended to a
+    copy of the output (a readable sweep file each time); the last merge rewrites the file
+    case by case, leaving no space the appends freed."""
     from supercav_cli.sweep import runner, store
 
     found, merge = [], store.merge
 
     def counting_merge(output, sweep, sweep_path, parts_dir, *args, **kwargs):
-        found.append(len(list(parts_dir.glob("case_*.h5"))))
-        return merge(output, sweep, sweep_path, parts_dir, *args, **kwargs)
+        new = len(list(parts_dir.glob("case_*.h5")))
+        rows = merge(output, sweep, sweep_path, parts_dir, *args, **kwargs)
+        with h5py.File(output, "r") as h5:
+            cases = [n for n in h5 if n.startswith("case_")]
+            assert h5.attrs["cases_done"] == len(cases) == len(rows)
+            for name in cases:  # each case's data on its own time axis, in this file
+                assert h5[name]["states/z"].dims[0][0].name == f"/{name}/states/time"
+            summary(h5)
+        found.append((new, kwargs.get("append", False), output.stat().st_size))
+        return rows
 
     monkeypatch.setattr(runner.store, "merge", counting_merge)
     sweep = write_sweep(tmp_path, SMALL.replace("  - [9.0]\n", ""))
     start = time.perf_counter()
     rows, _ = run_sweep(sweep, tmp_path / "s.h5")
     assert len(rows) == 2 and all(r["converged"] for r in rows.values())
-    # the first look writes the (empty) file at once; every later rewrite has a new case
-    assert found and all(n > 0 for n in found[1:]), found
-    assert len(found) <= 3, f"{len(found)} rewrites in {time.perf_counter() - start:.1f} s"
+    # the first look writes the (empty) file at once; every later merge but the last has a
+    # new case, and appends it
+    assert 3 <= len(found) <= 4, f"{found} in {time.perf_counter() - start:.1f} s"
+    assert all(new > 0 and append for new, append, _ in found[1:-1]), found
+    assert not found[-1][1] and found[-1][2] < found[-2][2], found
     with h5py.File(tmp_path / "s.h5") as h5:
         assert h5.attrs["cases_done"] == 2
 
