@@ -24,6 +24,7 @@ import platform
 import shutil
 import subprocess
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 import casadi as ca
@@ -70,6 +71,15 @@ class Compiler:
         function, compiled; from the cache when this block was derived before."""
         key = self.key(function, f"{prefix} {DERIVATIVES_VERSION}")
         meta = self.directory / f"{prefix}_{key}.npz"
+        out = self._cached(meta)
+        if out is None:
+            with locked(meta.with_suffix(".lock")):
+                out = self._cached(meta)  # another process may have made it meanwhile
+                if out is None:
+                    out = self._derive(meta, derive)
+        return out
+
+    def _cached(self, meta):
         if meta.exists():
             try:
                 out = self._load(meta)
@@ -77,6 +87,9 @@ class Compiler:
                 return out
             except (OSError, RuntimeError, ValueError, KeyError):
                 pass  # a damaged or foreign entry: derive again and replace it
+        return None
+
+    def _derive(self, meta, derive):
         parts = derive()
         record, out = {}, []
         for tag, part in zip(("jac", "hess"), parts):
@@ -131,11 +144,13 @@ class Compiler:
         name = function.name()
         library = self.library(function)
         try:
-            if library.exists():
-                self.reused += 1
-            else:
-                self._build(function, library)
-                self.compiled += 1
+            if not library.exists():
+                with locked(library.with_suffix(".lock")):
+                    if not library.exists():
+                        self._build(function, library)
+                        self.compiled += 1
+                        return ca.external(name, str(library))
+            self.reused += 1
             return ca.external(name, str(library))
         except (OSError, subprocess.CalledProcessError, RuntimeError):
             self.failed += 1
@@ -154,6 +169,28 @@ class Compiler:
             # rename into place: concurrent processes building the same key never see half
             # a library, and the last one to finish simply replaces an identical file
             os.replace(built, library)
+
+
+@contextmanager
+def locked(path):
+    """Hold an exclusive lock on the file ``path`` (POSIX flock; released by the OS if the
+    process dies). The processes of a sweep start together on a cold cache and each built
+    every library (measured: a 2-worker turn sweep ran gcc twice per library, 22 s of CPU
+    for 12 s of wall time); under the lock the first builds and the others then load it.
+    Where no lock can be taken (no fcntl, a read-only folder) the build goes on unlocked."""
+    try:
+        import fcntl
+
+        fd = os.open(path, os.O_CREAT | os.O_RDWR, 0o666)
+    except (ImportError, OSError):
+        fd = None
+    try:
+        if fd is not None:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        if fd is not None:
+            os.close(fd)
 
 
 def default_compiler(enabled=True, flags=("-O0",)):
