@@ -58,6 +58,6 @@ verification: {tol: 1.0e-9, position: 0.05, attitude_deg: 0.2, velocity: 0.05, r
 # flown alone from its planned start, and one whose error is above `tolerance` times the
 # verification tolerances is split (the degree stays 3: min_degree = max_degree).
 mesh: {max_refinements: 5, tolerance: 0.1, min_degree: 3, max_degree: 3, max_intervals: 400}
-# C code of the block derivatives (solve/compiled.py), cached on disk: -O1 makes an iteration
-# (measured on the dive: 9.3 ms per iteration instead of 10.9 ms) for ~2x the compile time
-compiled_code: {enabled: true, flags: ["-O1"]}
+# C code of the block derivatives (solve/compiled.py), cached on disk, at -O0 (dive.yaml says
+# why: -O1 doubles the first run for a few per cent after)
+compiled_code: {enabled: true, flags: ["-O0"]}

@@ -61,7 +61,8 @@ verification: {tol: 1.0e-9, position: 0.05, attitude_deg: 0.2, velocity: 0.05, r
 # flown alone from its planned start, and one whose error is above `tolerance` times the
 # verification tolerances is split (the degree stays 3: min_degree = max_degree).
 mesh: {max_refinements: 5, tolerance: 0.1, min_degree: 3, max_degree: 3, max_intervals: 400}
-# C code of the block derivatives (solve/compiled.py), cached on disk: -O1 makes an iteration
-# of this dive 9.3 ms instead of 10.9 ms (the warm neighbouring re-solve 0.18 s instead of
-# 0.21 s, measured) for ~2x the one-off compile time
-compiled_code: {enabled: true, flags: ["-O1"]}
+# C code of the block derivatives (solve/compiled.py), cached on disk, at -O0: -O1 made this
+# 50 m dive 2.10 s instead of 2.29 s with a warm cache, but its first run 15.3 s instead of
+# 6.5 s, and the delayed-cavity dive's first run 51 s instead of 24 s for no gain after
+# (10.6 s both; measured, 2-core machine)
+compiled_code: {enabled: true, flags: ["-O0"]}
