@@ -3,9 +3,8 @@
 Every finished case is written by the process that solved it to a part file (atomic) in
 ``<output>.parts/``; the main process merges the parts into the output, published atomically
 after each new case (the new case appended to a copy) and rewritten once at the end, with a
-labelled ``/summary`` table (one dataset per column on the
-``case`` dimension). A sweep killed at any moment leaves a readable output with the cases
-merged so far (layout: docs/hdf5.md).
+labelled ``/summary`` table (one dataset per column on the ``case`` dimension). A sweep killed
+at any moment leaves a readable output with the cases merged so far (layout: docs/hdf5.md).
 """
 
 import json

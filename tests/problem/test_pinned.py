@@ -2,7 +2,10 @@
 regenerated only by scripts/pin_results.py), every case checked from its file, and the
 paper's qualitative claims (Fig. 8, 11, 17) asserted on the same data.
 
-One `supercav report --workers 2` run of the shipped sweeps feeds every test here (~75 s).
+One `supercav report --workers 1` run of the shipped sweeps feeds every test here: 4.4 min
+alone, 5.4 min beside the suite's other worker, the suite's longest file (one process: with 2
+workers its pool only competed with the suite's other worker for the 2 cores; the suite took
+6 min 25 s with 2, 6 min 15 s with 1).
 """
 
 import json
@@ -30,7 +33,7 @@ SWEEPS = tuple(REFERENCE["sweeps"])
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("pinned") / "report"
-    res = CliRunner().invoke(app, ["report", "-o", str(out), "--workers", "2", "-q"])
+    res = CliRunner().invoke(app, ["report", "-o", str(out), "--workers", "1", "-q"])
     assert res.exit_code == 0, res.output
     return out, {stem: read_result(out / f"{stem}.h5") for stem in SWEEPS}
 
