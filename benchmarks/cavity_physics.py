@@ -71,7 +71,12 @@ def main(argv=None):
     rows = []
     runs = [(config, family, value, ov, label, None) for family, value, ov in CASES
             for config, label in models]
-    runs.append((models[2][0], "turn", 90.0, {"path": ([], "no depth band")},
+    # without the band the quasi-steady continuation needs 15 deg steps: the shipped 30 deg
+    # step from 10 to 40 deg started that NLP far from feasibility and IPOPT regularized its
+    # Hessian by 1e6-1e12 for most of 208 iterations (1.5 s each, the 300 s limit); with 15
+    # deg steps the chain reaches 90 deg in 23 s and the delayed turn converges and flies
+    runs.append((models[2][0], "turn", 90.0, {"path": ([], "no depth band"),
+                                              "continuation.step": (15.0, "15 deg steps")},
                  "(c), no depth band", None))
     for family, value in (("dive", 50.0), ("turn", 90.0)):  # the afterbody may plane
         runs.append((None, family, value, {}, "paper, planing allowed",
