@@ -28,13 +28,14 @@ no_contact: {enabled: false}
 turn:
   heading_deg: 90.0      # --heading
   horizontal: false      # the optimal turns are 3-D (paper Fig. 13)
-# First step from the kinematic first guess, then 30 deg steps (a failed step is halved). Measured:
-# the 100..180 deg turns and the 10..180 deg intercepts reach the same optima as with 10 deg
-# steps, with 2-3x fewer solves.
-# The steps are solved with the paper's midpoint rule on its 100 uniform intervals (kept in the
-# file as the paper's result); the target is then solved with the Radau transcription from
-# that solution (see dive.yaml).
-continuation: {first_step: 10.0, step: 30.0, min_step: 0.5, transcription: midpoint,
+# First step from the kinematic first guess, then 15 deg steps (a failed step is halved), not
+# the 30 deg of turn.yaml: with planing allowed the 30 deg step from 10 to 40 deg starts the
+# midpoint NLP far from feasibility and IPOPT crawls with a huge Hessian regularization (the
+# 90 deg turn: once 352 s, once not converged); with 15 deg steps it converges and flies in
+# 13 s (measured, 2026-12-15).
+# The steps are solved with the paper's midpoint rule on its 100 uniform intervals; the target
+# is then solved with the Radau transcription from that solution (see dive.yaml).
+continuation: {first_step: 10.0, step: 15.0, min_step: 0.5, transcription: midpoint,
                intervals: 100}
 solver: {tol: 1.0e-8, max_iter: 1000, max_wall_time: 300.0, print_level: 0, mu_strategy: adaptive,
          mumps_pivtol: 1.0e-8,
