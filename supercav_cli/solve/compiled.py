@@ -71,13 +71,8 @@ class Compiler:
         function, compiled; from the cache when this block was derived before."""
         key = self.key(function, f"{prefix} {DERIVATIVES_VERSION}")
         meta = self.directory / f"{prefix}_{key}.npz"
-        out = self._cached(meta)
-        if out is None:
-            with locked(meta.with_suffix(".lock")):
-                out = self._cached(meta)  # another process may have made it meanwhile
-                if out is None:
-                    out = self._derive(meta, derive)
-        return out
+        return made_once(meta.with_suffix(".lock"), lambda: self._cached(meta),
+                         lambda: self._derive(meta, derive))
 
     def _cached(self, meta):
         if meta.exists():
@@ -143,15 +138,20 @@ class Compiler:
             return function
         name = function.name()
         library = self.library(function)
+
+        def found():
+            if library.exists():
+                self.reused += 1
+                return library
+            return None
+
+        def build():
+            self._build(function, library)
+            self.compiled += 1
+            return library
+
         try:
-            if not library.exists():
-                with locked(library.with_suffix(".lock")):
-                    if not library.exists():
-                        self._build(function, library)
-                        self.compiled += 1
-                        return ca.external(name, str(library))
-            self.reused += 1
-            return ca.external(name, str(library))
+            return ca.external(name, str(made_once(library.with_suffix(".lock"), found, build)))
         except (OSError, subprocess.CalledProcessError, RuntimeError):
             self.failed += 1
             return function
@@ -169,6 +169,18 @@ class Compiler:
             # rename into place: concurrent processes building the same key never see half
             # a library, and the last one to finish simply replaces an identical file
             os.replace(built, library)
+
+
+def made_once(lock_path, find, make):
+    """``find()`` (None: not there), else ``make()`` under an exclusive lock on ``lock_path``
+    after looking again: processes that want the same cache entry at once make it once."""
+    out = find()
+    if out is None:
+        with locked(lock_path):
+            out = find()  # another process may have made it meanwhile
+            if out is None:
+                out = make()
+    return out
 
 
 @contextmanager

@@ -109,21 +109,16 @@ def merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=False, 
     output = Path(output)
     parts = {p.stem: p for p in Path(parts_dir).glob("case_*.h5")}
     old = output if output.exists() and not ignore_old else None
+    in_place = old is not None and append  # the old cases stay where the byte copy has them
     rows = {}
     with hdf5.atomic_output(output, overwrite=True) as fobj:
-        if old is not None and append:
+        if in_place:
             with open(old, "rb") as src:
                 shutil.copyfileobj(src, fobj)
             fobj.seek(0)
-        with h5py.File(fobj, "r+" if old is not None and append else "w") as h5:
-            if old is not None and append:
-                for name in [n for n in h5 if n.startswith("case_")]:
-                    if name in parts:  # solved again: the part replaces it
-                        del h5[name]
-                    else:
-                        rows[name] = json.loads(h5[name].attrs["summary_row"])
-                if "summary" in h5:
-                    del h5["summary"]
+        with h5py.File(fobj, "r+" if in_place else "w") as h5:
+            if in_place:
+                _keep_cases(h5, parts, rows)
             h5.attrs.update(hdf5.provenance())
             h5.attrs["kind"] = "sweep"
             h5.attrs["family"] = sweep.family
@@ -135,7 +130,7 @@ def merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=False, 
             h5.attrs["Conventions"] = "CF-1.8"
             for key, value in (extra or {}).items():
                 h5.attrs[key] = value
-            if old is not None and not append:
+            if old is not None and not in_place:
                 _copy_cases(old, h5, parts, rows)
             for name, path in sorted(parts.items()):
                 rows[name] = _add_part(h5, name, path)
@@ -143,6 +138,18 @@ def merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=False, 
     for path in parts.values():
         path.unlink()
     return {n: rows[n] for n, _, _ in sweep.cases() if n in rows}
+
+
+def _keep_cases(h5, parts, rows):
+    """In a byte copy of the old output: its cases stay (but those a part replaces), the
+    summary goes (it is written again)."""
+    for name in [n for n in h5 if n.startswith("case_")]:
+        if name in parts:  # solved again: the part replaces it
+            del h5[name]
+        else:
+            rows[name] = json.loads(h5[name].attrs["summary_row"])
+    if "summary" in h5:
+        del h5["summary"]
 
 
 def _copy_cases(old, h5, parts, rows):
