@@ -32,8 +32,8 @@ ACTIVE = 1e-3  # relative distance to a bound below which the bound counts as ac
 
 STATUS_WORDS = {
     "Maximum_Iterations_Exceeded": "IPOPT stopped at its iteration limit (solver.max_iter)",
-    "Maximum_WallTime_Exceeded": "IPOPT stopped at its time limit (solver.max_wall_time)",
-    "Maximum_CpuTime_Exceeded": "IPOPT stopped at its CPU time limit",
+    "Maximum_WallTime_Exceeded": "IPOPT stopped at its wall-time limit (solver.max_wall_time)",
+    "Maximum_CpuTime_Exceeded": "IPOPT stopped at its CPU-time limit (solver.max_cpu_time)",
     "Infeasible_Problem_Detected": "IPOPT found the constraints locally infeasible",
     "Restoration_Failed": "IPOPT's feasibility restoration failed (no feasible point nearby)",
     "Invalid_Number_Detected": "IPOPT met a NaN or Inf in a function or derivative value",

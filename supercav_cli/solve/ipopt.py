@@ -29,8 +29,9 @@ class NlpResult:
     timings: dict = field(default_factory=dict)
 
 
-def ipopt_options(tol=1e-8, max_iter=500, max_wall_time=300.0, print_level=0,
-                  mu_strategy="adaptive", mumps_pivtol=1e-8, nlp_scaling="gradient-based",
+def ipopt_options(tol=1e-8, max_iter=500, max_wall_time=300.0, max_cpu_time=None,
+                  print_level=0, mu_strategy="adaptive", mumps_pivtol=1e-8,
+                  nlp_scaling="gradient-based",
                   mu_max=None, extra=None, final=None):
     """IPOPT options; ``final`` (the overrides for solves from a neighbouring solution,
     config solver.final) is applied by api.FamilySolver, not here."""
@@ -66,6 +67,8 @@ def ipopt_options(tol=1e-8, max_iter=500, max_wall_time=300.0, print_level=0,
         # reported once, located, by supercav_cli/solve/diagnostics.py
         "show_eval_warnings": False,
     }
+    if max_cpu_time is not None:
+        opts["ipopt.max_cpu_time"] = float(max_cpu_time)
     if mu_max is not None:  # unset, IPOPT bounds mu by 1000 x the initial complementarity
         opts["ipopt.mu_max"] = float(mu_max)
     opts.update(extra or {})

@@ -95,6 +95,17 @@ def test_unreachable_dive_names_the_final_time_bound(setup):
     assert exc.run.extra["diagnostics"] == lines
 
 
+def test_the_cpu_time_budget_ends_a_solve_and_is_named(setup):
+    """solver.max_cpu_time is IPOPT's budget (CPU seconds, the same on a loaded machine); a
+    solve that uses it up is not converged, says so in the status and names the field."""
+    exc = failed(setup, **{"grid.intervals": 20, "continuation.intervals": 20,
+                           "dive.depth": 5.0, "solver.max_cpu_time": 1e-6})
+    assert exc.run.stages[0].status == "Maximum_CpuTime_Exceeded", exc.run.stages
+    assert not exc.run.converged
+    assert any("CPU-time limit (solver.max_cpu_time)" in line for line in exc.diagnostics), \
+        exc.diagnostics
+
+
 def test_nan_in_dynamics_is_located(setup):
     cfg, model, tr = setup
 

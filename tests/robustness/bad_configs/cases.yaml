@@ -907,7 +907,7 @@ cases:
   expect:
   - solver.tolerance
   - unknown key
-  - 'allowed: final, max_iter'
+  - 'allowed: final, max_cpu_time, max_iter'
   why: an option IPOPT is not given
 - file: maneuver/no_contact_kind_misspelt.yaml
   command: dive --maneuver {file} --nodes 4
