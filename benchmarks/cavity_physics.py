@@ -26,6 +26,11 @@ from supercav_cli.config.loader import package_config
 from supercav_cli import results
 
 CASES = [("dive", 50.0, {}), ("turn", 90.0, {}), ("track", 90.0, {})]
+# the (c) intercept flies only with the p part of the ph refinement (degrees up to 6): with
+# the shipped split-only refinement its plans flew 1.1 m off (the roll-in's stiff roll between
+# the collocation points) and the third split mesh did not converge; as in
+# configs/sweeps/ventilated-delayed-tracking.yaml
+P_REFINED = {("track", "(c) delayed + ventilated"): {"mesh.max_degree": (6, "p refinement")}}
 
 
 def measure(config, family, value, overrides, label, maneuver=None):
@@ -69,8 +74,8 @@ def main(argv=None):
               (str(package_config("ventilated-delayed.yaml")), "(c) delayed + ventilated"),
               (str(package_config("ventilated.yaml")), "ventilated, quasi-steady")]
     rows = []
-    runs = [(config, family, value, ov, label, None) for family, value, ov in CASES
-            for config, label in models]
+    runs = [(config, family, value, {**ov, **P_REFINED.get((family, label), {})}, label, None)
+            for family, value, ov in CASES for config, label in models]
     # without the band the quasi-steady continuation needs 15 deg steps: the shipped 30 deg
     # step from 10 to 40 deg started that NLP far from feasibility and IPOPT regularized its
     # Hessian by 1e6-1e12 for most of 208 iterations (1.5 s each, the 300 s limit); with 15

@@ -194,8 +194,16 @@ def test_shipped_configs_load(model_config):
     for family in ("dive", "turn", "track"):
         load_maneuver_config(package_config(f"maneuvers/{family}.yaml"), family=family,
                              model_config=model_config)
-    for name in ("dives", "dives-fixed-thrust", "dive-alpha", "turns", "tracking"):
-        check_sweep(*load_sweep(package_config(f"sweeps/{name}.yaml")))
+    shipped = sorted(package_config("sweeps").glob("*.yaml"))
+    assert len(shipped) >= 14
+    checked = {path.stem: check_sweep(*load_sweep(path)) for path in shipped}
+    # the (c) intercept's file: the delayed, ventilated cavity with the ph refinement's p part
+    cfg, mcfg = checked["ventilated-delayed-tracking"]
+    assert cfg.environment.cavitation.memory == "delayed"
+    assert cfg.environment.cavitation.model == "ambient"
+    assert cfg.environment.cavitation.cavity_pressure == "ventilated"
+    assert (mcfg.mesh.min_degree, mcfg.mesh.max_degree) == (3, 6)
+    assert checked["tracking"][1].mesh.max_degree == 3
 
 
 def test_exponent_floats_are_numbers(tmp_path):
