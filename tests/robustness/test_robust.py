@@ -96,7 +96,7 @@ def test_unreachable_dive_names_the_final_time_bound(setup):
 
 
 def test_the_cpu_time_budget_ends_a_solve_and_is_named(setup):
-    """solver.max_cpu_time is IPOPT's budget (CPU seconds, the same on a loaded machine); a
+    """solver.max_cpu_time is IPOPT's budget in CPU seconds of the process (all threads); a
     solve that uses it up is not converged, says so in the status and names the field."""
     exc = failed(setup, **{"grid.intervals": 20, "continuation.intervals": 20,
                            "dive.depth": 5.0, "solver.max_cpu_time": 1e-6})
