@@ -12,7 +12,7 @@ import sys
 import time
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Optional
+from typing import List, Optional
 
 import typer
 
@@ -342,16 +342,42 @@ def _shipped_value(family, key):
         return None
 
 
+def set_values(items, named):
+    """{key: (value, "--set KEY")} from --set KEY=VALUE items (VALUE read as YAML); a key
+    that a named option (``named``: {key: (value, option)}) also sets is refused."""
+    import yaml
+
+    from supercav_cli.errors import ConfigError
+
+    out = {}
+    for item in items or ():
+        key, eq, text = item.partition("=")
+        key = key.strip()
+        if not eq or not key:
+            raise ConfigError(f"--set {item}: expected KEY=VALUE with a dotted maneuver-file "
+                              f"key (e.g. --set mesh.max_degree=6)")
+        if key in named:
+            raise ConfigError(f"--set {key}: also set by {named[key][1]} (allowed: one of "
+                              f"the two)")
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise ConfigError(f"--set {key}: the value {text!r} is not YAML") from None
+        out[key] = (value, f"--set {key}")
+    return out
+
+
 def maneuver_command(family):
     """The command of a registered maneuver family: an option per family parameter that has
     one (with the shipped maneuver file's value as its default in --help), the family's own
     options, and the options every maneuver command has."""
     import inspect
 
-    def opt(default, *flags, help):
+    def opt(default, *flags, help, metavar=None):
         return inspect.Parameter(flags[0].lstrip("-").replace("-", "_") if flags else "x",
                                  inspect.Parameter.KEYWORD_ONLY,
-                                 default=typer.Option(default, *flags, help=help))
+                                 default=typer.Option(default, *flags, help=help,
+                                                      metavar=metavar))
 
     def flag(*flags, help):
         return inspect.Parameter(flags[0].lstrip("-"), inspect.Parameter.KEYWORD_ONLY,
@@ -382,6 +408,9 @@ def maneuver_command(family):
              f"maneuvers/{family.name}.yaml."), Optional[Path]),
         (opt(None, "--speed", help=f"Trim speed, m/s, 40 <= V <= 200 (config: trim.speed; "
              f"shipped {SHIPPED_SPEED})."), Optional[float]),
+        (opt(None, "--set", help="KEY=VALUE: set a maneuver-file value by its dotted key "
+             "(a YAML value), e.g. --set mesh.max_degree=6; repeatable.", metavar="KEY=VALUE"),
+         Optional[List[str]]),
         (opt(f"outputs/{family.name}.h5", "--output", "-o", help="HDF5 file."), str),
         (flag("--overwrite", help="Replace an existing output file."), bool),
         (flag("--quiet", "-q", help="No progress or summary."), bool),
@@ -397,6 +426,7 @@ def maneuver_command(family):
                       if k in numbers and v is not None}
             if kwargs["nodes"] is not None:
                 values["grid.intervals"] = (kwargs["nodes"], "--nodes")
+            values = {**set_values(kwargs["set"], values), **values}
             options = {o.name: kwargs[o.flag.lstrip("-").replace("-", "_")]
                        for o in family.options}
             solve_and_write(family, values, options, kwargs["config"], kwargs["maneuver"],
