@@ -377,8 +377,8 @@ class IpoptOptions(Strict):
     tol: Range(0, 1e-2) = 1e-8
     max_iter: Count(gt=0, le=100_000) = 500
     max_wall_time: Range(0, 86_400) = 300.0  # s, at most a day
-    # s of CPU time of the process (all its threads: with OpenBLAS's threads a delayed
-    # solve counted 1.5 CPU s per wall s on a quiet machine), IPOPT's max_cpu_time; None:
+    # s of CPU time of the process (all its threads: with OpenBLAS's threads the delayed
+    # intercept counted 1.45 CPU s per wall s on a quiet machine), IPOPT's max_cpu_time; None:
     # no CPU budget. For batch jobs on a shared machine, where a wall-time budget depends on
     # the load (OPENBLAS_NUM_THREADS=1 makes it count the work alone; docs/solver.md)
     max_cpu_time: Range(0, 86_400) | None = None
