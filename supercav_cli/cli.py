@@ -297,8 +297,21 @@ def finish_run(run, output, cfg, model, overwrite, quiet, json_out, extra=None):
         why = "; ".join(run.verification.failures()[:3])
         typer.echo(f"supercav: error: {run.family} converged but the plan does not fly "
                    f"({why}) after {summary['refinements']} mesh refinements; written to "
-                   f"{path} (flagged verified = false)", err=True)
+                   f"{path} (flagged verified = false){_split_only_hint(run)}", err=True)
         raise typer.Exit(EXIT_NOT_VERIFIED)
+
+
+def _split_only_hint(run):
+    """When a collocation mesh was refined by splitting only (min_degree = max_degree), the
+    way to let it raise degrees: what made the (c) intercept fly (docs/cavity-physics.md 3.1:
+    split meshes flew 1.11 m off, the first p-refined one 0.25 m)."""
+    mcfg = run.maneuver_config
+    mesh = getattr(mcfg, "mesh", None)
+    if (mesh is None or mcfg.transcription.scheme != "radau" or len(run.refinement) < 2
+            or mesh.max_degree > mesh.min_degree):
+        return ""
+    return (f"; the refinement only split intervals (mesh.max_degree = {mesh.max_degree}): "
+            f"--set mesh.max_degree=6 lets it raise their degree instead (docs/solver.md)")
 
 
 def report_not_converged(exc, output, cfg, model, overwrite, json_out):

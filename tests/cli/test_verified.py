@@ -119,3 +119,22 @@ def test_verify_plot_draws_this_flight_over_the_plan(files, tmp_path):
     res = run_cli(["verify", "d.h5", "--plot", "-o", tmp_path / "figs"], d)
     assert res.returncode == 4 and "--overwrite" in one_line(res.stderr)
     assert "flown with its stored controls" not in res.stdout  # refused before any flight
+
+
+def test_a_split_only_refinement_that_fails_points_at_the_p_part(tmp_path):
+    """A Radau plan that still does not fly after split refinements: the message says how to
+    let the refinement raise degrees; with degrees allowed, or without any refinement, it
+    does not (a 5e-4 rad/s rate tolerance is out of these meshes' reach)."""
+    base = ["dive", "--depth", 5, "--nodes", 10, "--set", "compiled_code.enabled=false",
+            "--set", "verification.rate=0.0005", "-q"]
+    hint = "--set mesh.max_degree=6 lets it raise their degree"
+    split = run_cli(base + ["--set", "mesh.max_refinements=1", "-o", "a.h5"], tmp_path)
+    assert split.returncode == 5, split.stderr
+    line = one_line(split.stderr)
+    assert "after 1 mesh refinements" in line and hint in line
+    assert "(mesh.max_degree = 3)" in line
+    for extra, out in ((["--set", "mesh.max_refinements=1", "--set", "mesh.max_degree=6"],
+                        "b.h5"), (["--set", "mesh.max_refinements=0"], "c.h5")):
+        res = run_cli(base + extra + ["-o", out], tmp_path)
+        assert res.returncode == 5, res.stderr
+        assert hint not in one_line(res.stderr)
