@@ -305,9 +305,11 @@ def _split_only_hint(run):
     """When a collocation mesh was refined by splitting only (min_degree = max_degree), the
     way to let it raise degrees: what made the (c) intercept fly (docs/cavity-physics.md 3.1:
     split meshes flew 1.11 m off, the first p-refined one 0.25 m)."""
+    from supercav_cli.solve.schemes import SCHEMES
+
     mcfg = run.maneuver_config
-    mesh = getattr(mcfg, "mesh", None)
-    if (mesh is None or mcfg.transcription.scheme != "radau" or len(run.refinement) < 2
+    mesh = mcfg.mesh
+    if (not SCHEMES[mcfg.transcription.scheme].uses_degrees or len(run.refinement) < 2
             or mesh.max_degree > mesh.min_degree):
         return ""
     return (f"; the refinement only split intervals (mesh.max_degree = {mesh.max_degree}): "
