@@ -4,7 +4,8 @@
 # roll dynamics between the collocation points; a 0.02 deg roll error grows open loop over the
 # 1 km), and the third split mesh did not converge. With the ph refinement's p part (degrees up
 # to 6 where an interval's own error is too large) the first refined mesh flies: measured,
-# converged and verified, T = 10.2248 s, flown 0.25 m (tolerance 0.5 m), ~9 min on one core.
+# converged and verified, T = 10.2248 s, flown 0.25 m (tolerance 0.5 m), 7 min on one core
+# (425 s, quiet machine).
 # Not in `supercav report`'s default list (its time).
 family: track
 parameter: angle

@@ -2,10 +2,10 @@
 regenerated only by scripts/pin_results.py), every case checked from its file, and the
 paper's qualitative claims (Fig. 8, 11, 17) asserted on the same data.
 
-One `supercav report --workers 1` run of the shipped sweeps feeds every test here: 4.4 min
-alone, 5.4 min beside the suite's other worker, the suite's longest file (one process: with 2
-workers its pool only competed with the suite's other worker for the 2 cores; the suite took
-6 min 25 s with 2, 6 min 15 s with 1).
+One `supercav report --workers 1` run of the shipped sweeps feeds every test here: 297 s
+alone on a cold cache, 325-351 s beside the suite's other worker, the suite's longest file (one
+process: with 2 workers its pool only competed with the suite's other worker for the 2 cores;
+the suite took 6 min 25 s with 2, 6 min 15 s with 1).
 """
 
 import json
