@@ -38,6 +38,11 @@ planing:
   viscous: true
   activation_width: 0.001   # m: the force is exactly zero 1 mm clear of the cavity wall
   max_wetted_length: 1.0    # m: wetted length cap when body and cavity axes are aligned
+  # The transom's offset from the cavity axis, a cone where body and cavity are aligned:
+  # unset, as the spec writes it (the shipped results); a length eps [m], e.g. 1.0e-6, smooths
+  # it over eps (h_p moves by eps^2 / 2 offset), which the delayed 10 deg intercept needs to
+  # converge (docs/model-choices.md, docs/cavity-physics.md 3.1). At most 1e-3.
+  # offset_smoothing: 1.0e-6
 # Actuator limits. The paper gives only the thrust range [0, 33 000] N; the rest is a choice
 # of this project, physically plausible for a fin/cavitator servo. Maneuver configs may tighten
 # them.

@@ -34,7 +34,8 @@ def model_params(cfg):
         fins=tuple(FinParams(f.name, math.radians(f.roll_deg), tuple(f.mixing.items()))
                    for f in veh.fins.layout),
         fin_coefficients=fin_coefficients,
-        planing=PlaningParams(p.enabled, p.viscous, p.activation_width, p.max_wetted_length),
+        planing=PlaningParams(p.enabled, p.viscous, p.activation_width, p.max_wetted_length,
+                             p.offset_smoothing),
         actuators=ActuatorParams(tuple(cfg.control_names()), lo, hi, rate))
     cav = env.cavitation
     cavitation = None if cav.model == "fixed" else CavitationParams(

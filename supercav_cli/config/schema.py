@@ -171,6 +171,10 @@ class Planing(Strict):
     viscous: bool = True
     activation_width: Positive = 1e-3  # m, half-width of the smooth onset at h_p = 0
     max_wetted_length: Positive = 1.0  # m, cap of the wetted length when aligned
+    # m; None: the transom offset as the spec writes it; a number: smoothed over it, taken
+    # from the perpendicular vector (model/planing.py contact_geometry, docs/model-choices.md)
+    offset_smoothing: Annotated[float, Field(gt=0, le=1e-3, allow_inf_nan=False,
+                                             strict=True)] | None = None
 
 
 class Actuator(Strict):

@@ -134,7 +134,8 @@ def _geometry_function(model):
     d_max, l_c = ca.SX.sym("d_max"), ca.SX.sym("l_c")
     geo = model.geometry
     alpha_p, h_p, _ = planing.contact_geometry(ca.DM(geo.r_transom), r_pn, axis,
-                                               geo.hull_radius, d_max, l_c)
+                                               geo.hull_radius, d_max, l_c,
+                                               model.planing.offset_smoothing)
     imm = [fins.fin_immersion(f, r_pn, axis, d_max, l_c) for f in model.fins]
     return ca.Function("delayed_geometry", [r_pn, axis, d_max, l_c],
                        [alpha_p, h_p, ca.vertcat(*imm)])

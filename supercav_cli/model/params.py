@@ -40,6 +40,7 @@ class PlaningParams:
     viscous: bool = True
     activation_width: float = 1e-3  # m
     max_wetted_length: float = 1.0  # m
+    offset_smoothing: float | None = None  # m; None: the spec's offset
 
 
 @dataclass(frozen=True)

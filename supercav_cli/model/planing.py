@@ -13,18 +13,30 @@ from supercav_cli.model.cavity import cavity_diameter
 from supercav_cli.model.smooth import safe_norm, smooth_ramp
 
 
-def contact_geometry(r_pi, r_pn, t, hull_radius, d_max, l_c):
+def contact_geometry(r_pi, r_pn, t, hull_radius, d_max, l_c, offset_smoothing=None):
     """alpha_p (angle between body axis and cavity axis) and transom immersion h_p.
 
-    h_p > 0 means the transom section pokes through the cavity wall.
+    h_p > 0 means the transom section pokes through the cavity wall. The transom's offset
+    from the cavity axis is a cone at zero, where a body flying aligned with its cavity sits.
+    ``offset_smoothing`` None: the offset as the spec writes it, sqrt(|r_CI|^2 - xi^2),
+    floored at 1e-7 m (a difference of two squares of 16 m^2; near zero its curvature
+    reaches 1e7 /m). A number eps [m] (config planing.offset_smoothing): sqrt(|r_CI - xi
+    t|^2 + eps^2) from the perpendicular vector, and cos(alpha_p) = -b1 . t / |t| without the
+    cone of |b1 x t|; h_p moves by eps^2 / (2 offset). Measured on the delayed 10 deg
+    intercept, which the spec's form stalls (docs/cavity-physics.md 3.1).
     """
     r_ci = r_pi - r_pn
     xi_i = ca.dot(r_ci, t)
     r_c = cavity_diameter(xi_i, d_max, l_c) / 2
-    offset = ca.sqrt(ca.fmax(ca.sumsqr(r_ci) - xi_i**2, 0) + 1e-14)
     b1 = ca.DM([1.0, 0.0, 0.0])
     alpha_p = ca.atan2(safe_norm(ca.cross(b1, t)), -ca.dot(b1, t))
-    h_p = hull_radius - (r_c - offset) * ca.cos(alpha_p)
+    if offset_smoothing is None:
+        offset = ca.sqrt(ca.fmax(ca.sumsqr(r_ci) - xi_i**2, 0) + 1e-14)
+        cos_a = ca.cos(alpha_p)
+    else:
+        offset = safe_norm(r_ci - xi_i * t, offset_smoothing)
+        cos_a = -ca.dot(b1, t) / safe_norm(t)
+    h_p = hull_radius - (r_c - offset) * cos_a
     return alpha_p, h_p, r_c
 
 
@@ -55,9 +67,10 @@ def critical_contact_angle(length_ni, hull_radius, d_max, l_c):
 
 
 def planing_force(v_p, omega, t, r_pi, r_pn, hull_radius, d_max, l_c, rho, nu, width,
-                  max_wetted_length, viscous=True):
+                  max_wetted_length, viscous=True, offset_smoothing=None):
     """Planing force (body components) and moment about the CG, with alpha_p and h_p."""
-    alpha_p, h_p, r_c = contact_geometry(r_pi, r_pn, t, hull_radius, d_max, l_c)
+    alpha_p, h_p, r_c = contact_geometry(r_pi, r_pn, t, hull_radius, d_max, l_c,
+                                         offset_smoothing)
     h = smooth_ramp(h_p, width)
     delta = r_c - hull_radius
 

@@ -259,7 +259,8 @@ class VehicleModel:
         r_pt, axis_t, d_max_t, l_c_t = cavity_at["transom"]
         force, moment, alpha_p, h_p = planing.planing_force(
             v, omega, axis_t, ca.DM(geo.r_transom), r_pt, geo.hull_radius, d_max_t, l_c_t,
-            self.rho, self.nu, pl.activation_width, pl.max_wetted_length, viscous=pl.viscous)
+            self.rho, self.nu, pl.activation_width, pl.max_wetted_length, viscous=pl.viscous,
+            offset_smoothing=pl.offset_smoothing)
         if not pl.enabled:
             force, moment = 0 * force, 0 * moment
         out["force"]["planing"], out["moment"]["planing"] = force, moment

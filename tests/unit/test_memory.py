@@ -250,6 +250,35 @@ def test_a_straight_climb_sizes_the_section_with_the_sigma_of_its_formation(
     assert np.all(np.abs(res.h_p - res.quasi_steady_h_p) > 1e-5)
 
 
+def test_the_offset_smoothing_reaches_the_delayed_cavity_and_keeps_its_straight_limit(
+        model_config):
+    """planing.offset_smoothing = 1e-4 m (100 times the default's floor, so that it shows):
+    in straight flight at 1 deg of sideslip the delayed cavity is still the quasi-steady one
+    exactly, and both are the hand value with the offset sqrt(b^2 + eps^2), 7e-8 m off the
+    unsmoothed one."""
+    from supercav_cli.config.physics import build_model
+
+    eps, beta = 1e-4, math.radians(1.0)
+    veh = model_config.vehicle
+    veh = veh.model_copy(update={"planing": veh.planing.model_copy(
+        update={"offset_smoothing": eps})})
+    m = build_model(model_config.model_copy(update={"vehicle": veh}))
+    v_body = np.array([V * math.cos(beta), V * math.sin(beta), 0.0])
+    u = np.zeros(m.n_controls)
+
+    def history(t):
+        t = np.asarray(t, float)
+        return states_of(t, 0.0, np.outer(t, v_body), v_body), np.tile(u, (len(t), 1))
+
+    res = delayed_cavity(m, np.linspace(0.0, 0.5, 4), history)
+    np.testing.assert_allclose(res.h_p, res.quasi_steady_h_p, atol=1e-12)
+    b, xi = L * math.sin(beta), L * math.cos(beta)
+    h = HULL_R - (spec_radius(xi) - math.hypot(b, eps)) * math.cos(beta)
+    np.testing.assert_allclose(res.h_p, h, rtol=1e-9)
+    unsmoothed = HULL_R - (spec_radius(xi) - b) * math.cos(beta)
+    assert abs(h - unsmoothed) > 5e-8
+
+
 def test_a_section_older_than_the_search_window_is_refused(model):
     history = turn_history(model, 0.5)
     with pytest.raises(ValueError, match="^the station's section is older than max_age: raise it$"):

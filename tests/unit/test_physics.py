@@ -387,6 +387,51 @@ def test_critical_contact_angle():
             assert np.sign(h_p) == sign
 
 
+def test_the_offset_smoothing_option_moves_h_p_by_its_stated_amount():
+    """planing.offset_smoothing = eps: the offset is sqrt(b^2 + eps^2) and cos(alpha_p) is
+    -b1 . t: at the critical angle (b = 4 sin a, h_p = 0 unsmoothed) h_p is exactly
+    (sqrt(b^2 + eps^2) - b) cos a, and alpha_p is the spec's."""
+    a_c = planing.critical_contact_angle(4.0, R_HULL, D_MAX, L_C)
+    r_pi, r_pn = ca.DM([-2.0, 0, 0]), ca.DM([2.0, 0, 0])
+    t = ca.DM([-math.cos(a_c), 0.0, -math.sin(a_c)])
+    b = 4 * math.sin(a_c)
+    for eps in (1e-6, 1e-4):
+        alpha_p, h_p, _ = (float(x) for x in planing.contact_geometry(
+            r_pi, r_pn, t, R_HULL, D_MAX, L_C, offset_smoothing=eps))
+        assert alpha_p == pytest.approx(a_c, abs=1e-12)
+        assert h_p == pytest.approx((math.hypot(b, eps) - b) * math.cos(a_c), abs=1e-12)
+
+
+def test_the_offset_smoothing_removes_the_cone_where_the_transom_is_centred():
+    """Body aligned with its cavity, transom on the axis (xi = 4): the transom's offset per
+    axis is lateral + 4 tilt (4 m behind the cavitator), a cone at zero. Smoothed over eps it
+    is sqrt(offset^2 + eps^2): h_p = R - (r_c(4) - eps) and the Hessian in (lateral, tilt) of
+    each axis is (1 / eps) [[1, 4], [4, 16]] (r_c(xi) and cos(alpha_p) add terms of order 1).
+    The spec's form, unsmoothed but for its 1e-7 m floor, has ~1e7 /m there: the curvature
+    that stalled the delayed 10 deg intercept (docs/cavity-physics.md 3.1)."""
+    lateral, tilt = ca.SX.sym("lateral", 2), ca.SX.sym("tilt", 2)
+    z = ca.vertcat(lateral, tilt)
+    r_pn = ca.vertcat(2.0, lateral)
+    t = ca.vertcat(-1.0, tilt) / ca.sqrt(1 + ca.sumsqr(tilt))
+
+    def value_and_hessian(eps):
+        _, h_p, _ = planing.contact_geometry(ca.DM([-2.0, 0, 0]), r_pn, t, R_HULL, D_MAX, L_C,
+                                             offset_smoothing=eps)
+        fn = ca.Function("h", [z], [h_p, ca.hessian(h_p, z)[0]])
+        return (np.array(v.full()) for v in fn(np.zeros(4)))
+
+    for eps in (1e-6, 1e-4):
+        value, h = value_and_hessian(eps)
+        assert value.item() == pytest.approx(R_HULL - (r_c_hand(4.0) - eps), abs=1e-12)
+        cone = np.zeros((4, 4))
+        for k in (0, 1):
+            cone[np.ix_([k, k + 2], [k, k + 2])] = np.array([[1.0, 4.0], [4.0, 16.0]]) / eps
+        np.testing.assert_allclose(h, cone, rtol=0, atol=1.0)
+    value, h = value_and_hessian(None)
+    assert value.item() == pytest.approx(R_HULL - (r_c_hand(4.0) - 1e-7), abs=1e-12)
+    assert h[0, 0] > 1e6  # 1 / 1e-7, halved here by fmax's derivative at its kink (0.5)
+
+
 def test_model_critical_angle(model):
     assert model.alpha_p_critical == pytest.approx(
         planing.critical_contact_angle(4.0, R_HULL, D_MAX, L_C), abs=1e-12)

@@ -245,6 +245,13 @@ cases:
   - vehicle.planing.activation_widht
   - did you mean 'activation_width'
   why: a misspelt planing key
+- file: model/planing_offset_smoothing_too_large.yaml
+  command: trim -c {file}
+  code: 2
+  expect:
+  - vehicle.planing.offset_smoothing
+  - less than or equal to 0.001
+  why: an offset smoothing above its range
 - file: model/sigma_above_one.yaml
   command: trim -c {file}
   code: 2
