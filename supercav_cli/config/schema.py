@@ -173,8 +173,8 @@ class Planing(Strict):
     max_wetted_length: Positive = 1.0  # m, cap of the wetted length when aligned
     # m; None: the transom offset as the spec writes it; a number: smoothed over it, taken
     # from the perpendicular vector (model/planing.py contact_geometry, docs/model-choices.md)
-    offset_smoothing: Annotated[float, Field(gt=0, le=1e-3, allow_inf_nan=False,
-                                             strict=True)] | None = None
+    offset_smoothing: Range(0, 1e-3, why="beyond 1 mm it moves h_p where contact happens") \
+        | None = None
 
 
 class Actuator(Strict):

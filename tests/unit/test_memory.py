@@ -32,6 +32,17 @@ def states_of(times, heading, position_cg, v_body, rate_r=0.0):
     return y
 
 
+def level_flight(v_body, u):
+    """Straight level flight along x from the origin at the body velocity ``v_body``, no
+    rotation, controls ``u``, at any time (negative ones included)."""
+
+    def history(t):
+        t = np.asarray(t, float)
+        return states_of(t, 0.0, np.outer(t, v_body), v_body), np.tile(u, (len(t), 1))
+
+    return history
+
+
 def turn_history(model, rate):
     """A steady turn at yaw rate ``rate``: the cavitator on a circle of radius V / rate through
     the origin, heading +x at t = 0, the body axis along its velocity (v_N = v + omega x r_N =
@@ -56,9 +67,7 @@ def test_straight_flight_with_sideslip_is_the_quasi_steady_cavity(model):
     v_body = np.array([V * math.cos(beta), V * math.sin(beta), 0.0])
     u = np.zeros(model.n_controls)
 
-    def history(t):
-        t = np.asarray(t, float)
-        return states_of(t, 0.0, np.outer(t, v_body), v_body), np.tile(u, (len(t), 1))
+    history = level_flight(v_body, u)
 
     times = np.linspace(0.0, 0.5, 7)
     res = delayed_cavity(model, times, history)
@@ -230,9 +239,7 @@ def test_a_straight_climb_sizes_the_section_with_the_sigma_of_its_formation(
     v_body = np.array([V * math.cos(gamma), 0.0, V * math.sin(gamma)])
     u = np.zeros(m.n_controls)
 
-    def history(t):
-        t = np.asarray(t, float)
-        return states_of(t, 0.0, np.outer(t, v_body), v_body), np.tile(u, (len(t), 1))
+    history = level_flight(v_body, u)
 
     times = np.array([0.3, 0.6])
     res = delayed_cavity(m, times, history)
@@ -266,9 +273,7 @@ def test_the_offset_smoothing_reaches_the_delayed_cavity_and_keeps_its_straight_
     v_body = np.array([V * math.cos(beta), V * math.sin(beta), 0.0])
     u = np.zeros(m.n_controls)
 
-    def history(t):
-        t = np.asarray(t, float)
-        return states_of(t, 0.0, np.outer(t, v_body), v_body), np.tile(u, (len(t), 1))
+    history = level_flight(v_body, u)
 
     res = delayed_cavity(m, np.linspace(0.0, 0.5, 4), history)
     np.testing.assert_allclose(res.h_p, res.quasi_steady_h_p, atol=1e-12)
@@ -302,9 +307,7 @@ def test_a_ventilated_straight_flight_is_the_quasi_steady_cavity_at_its_gas_flow
         u = np.zeros(m.n_controls)
         u[m.control_index("ventilation")] = flow
 
-        def history(t):
-            t = np.asarray(t, float)
-            return states_of(t, 0.0, np.outer(t, v_body), v_body), np.tile(u, (len(t), 1))
+        history = level_flight(v_body, u)
 
         return delayed_cavity(m, np.array([0.2, 0.4]), history)
 
