@@ -42,7 +42,7 @@ def trim(cfg, model, heading=0.0):
     """Solve the configured trim; raises TrimNotFound."""
     t = cfg.trim
     return solve_trim(model, t.speed, heading, t.extra_condition, math.radians(t.max_pitch_deg),
-                      t.solver.ipopt())
+                      t.solver.ipopt(), allow_planing=t.planing == "allow")
 
 
 # ============================================================================ maneuvers
@@ -517,7 +517,7 @@ def _parameter(mcfg, name):
 
 
 def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None, seed=None,
-               on_run=None, parameter=None):
+               on_run=None, parameter=None, keep_going=False):
     """Solve the family for each value of ``parameter`` in turn (None: the family's own, e.g.
     the depth): one NLP build, a kinematic first guess, each solution seeding the next value
     (the paper's continuation); each value is then solved with the maneuver's transcription
@@ -527,7 +527,11 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
     solution, re-solving the same NLPs when only numbers they read change.
 
     Returns a ManeuverRun per value; stops at the first value that does not converge
-    (raising ManeuverNotConverged with the runs so far in ``exc.runs``). ``seed = (value,
+    (raising ManeuverNotConverged with the runs so far in ``exc.runs``), unless
+    ``keep_going``: then a failed value is returned (and passed to ``on_run``) flagged as
+    not converged and the next value goes on from the last solution that was found: that
+    value's continuation step when only its final solve failed (the chain of steps is
+    intact), else the last value whose continuation reached its target. ``seed = (value,
     solution)`` starts the continuation from a known solution (an object with a
     ``trajectory``) at that value of the family's own parameter instead of the first guess;
     ``(value, solution, swept value)`` for another swept parameter goes on from that case."""
@@ -554,6 +558,8 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
         else:
             value = family.mcfg.section_value()
             if previous is None:  # the first case: continuation in the family's parameter
+                if runs:  # the first cases failed (keep_going): this case's own config
+                    family.configure(with_value(mcfg, par.key, target, str(source)))
                 sol, stages, reached_primary = continuation(
                     family.solve_at, value, base_value if base is not None else 0.0,
                     c.first_step, c.step, c.min_step, on_stage, base=base)
@@ -592,26 +598,32 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
                                           tolerances(family.mcfg), family.end_condition(value))
         if not run.converged:
             run.extra["diagnostics"] = diagnose_run(solver, sol, check, family.mcfg)
-            last = (f"the last step ({stages[-1].value:g} {par.unit})"
-                    if abs(reached - target) > 1e-12 else
-                    f"the solve with {mcfg.transcription.label()} from the continuation's "
-                    f"solution")
-            exc = ManeuverNotConverged(
-                f"{mcfg.family} to {par.name} {target:g} {par.unit} not found: {last} ended "
-                f"with IPOPT {sol.status} after {sol.nlp.iterations} iterations; largest "
-                f"violation {sol.max_violation:.3g} in '{sol.worst_group}'; continuation "
-                f"reached {reached:g} {par.unit}", run)
-            exc.runs = runs
-            exc.diagnostics = run.extra["diagnostics"]
-            raise exc
+            if not keep_going:
+                raise _not_converged(mcfg, par, target, reached, sol, stages, run, runs)
         runs.append(run)
         if on_run:
             on_run(run)
+        if not (step_solution.success and abs(reached - target) < 1e-12):
+            continue  # the continuation did not get here: go on from the last value it did
         if primary:
             base, base_value = step_solution, target
         else:
             base, base_value, previous = step_solution, value, target
     return runs
+
+
+def _not_converged(mcfg, par, target, reached, sol, stages, run, runs):
+    last = (f"the last step ({stages[-1].value:g} {par.unit})" if abs(reached - target) > 1e-12
+            else f"the solve with {mcfg.transcription.label()} from the continuation's "
+                 f"solution")
+    exc = ManeuverNotConverged(
+        f"{mcfg.family} to {par.name} {target:g} {par.unit} not found: {last} ended with "
+        f"IPOPT {sol.status} after {sol.nlp.iterations} iterations; largest violation "
+        f"{sol.max_violation:.3g} in '{sol.worst_group}'; continuation reached {reached:g} "
+        f"{par.unit}", run)
+    exc.runs = runs
+    exc.diagnostics = run.extra["diagnostics"]
+    return exc
 
 
 def run_maneuver(cfg, model, mcfg, source, on_stage=None, trim_result=None):

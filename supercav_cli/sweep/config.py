@@ -8,7 +8,7 @@ before anything is solved.
 
 import difflib
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
@@ -29,6 +29,10 @@ class SweepFile(Strict):
     chains: list[Annotated[list[Finite], Field(min_length=1)]] = Field(min_length=1)
     settings: dict[str, Annotated[float, Field(strict=True, allow_inf_nan=False)] | int | str
                    | bool] = {}  # dotted maneuver-file overrides
+    # a case that does not converge is stored flagged; "continue": its chain goes on (from
+    # the last solution the continuation found), so one hard case does not cost the rest of
+    # a batch; "stop": it ends its chain (the cases after it are not attempted)
+    after_failure: Literal["continue", "stop"] = "continue"
 
     @model_validator(mode="after")
     def _check(self):
@@ -71,6 +75,13 @@ class SweepFile(Strict):
                 out.append((f"case_{k:03d}", i, float(v)))
                 k += 1
         return out
+
+    def chain_names(self):
+        """{chain index: its case names in order}."""
+        chains = {}
+        for name, i, _ in self.cases():
+            chains.setdefault(i, []).append(name)
+        return chains
 
 
 def load_sweep(path):

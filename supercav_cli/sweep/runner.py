@@ -39,11 +39,13 @@ def _configs(sweep, sweep_path, resolved):
 
 
 def run_chain(sweep_path, chain_index, parts_dir, on_written=None, resolved=None, skip=0,
-              seed_from=None):
+              seed_from=None, kept=()):
     """Solve one chain (in whatever process runs it); write each case as a part file.
 
     ``skip``: the first cases of the chain are stored already; the chain continues from the
     last of them, ``seed_from`` = (output file, case name), seeded by its stored plan.
+    ``kept``: names of later cases that are stored converged too (a resume after a failure
+    that the chain went on past); they are not solved again.
     Returns the case names written. Everything is loaded from files, so the function can run
     in a fresh process or on a Dask worker. ``on_written(name)`` is called after each part
     (the serial sweep merges there: IPOPT holds the GIL, so a merging thread would starve)."""
@@ -64,7 +66,7 @@ def run_chain(sweep_path, chain_index, parts_dir, on_written=None, resolved=None
                 seed = (previous, base)
             else:  # the primary stays; the previous case's swept value is where to go on
                 seed = (mcfg.section_value(), base, previous)
-    names = names[skip:]
+    names = [(n, v) for n, v in names[skip:] if n not in set(kept)]
     by_value = {v: n for n, v in names}
     written = []
 
@@ -76,8 +78,9 @@ def run_chain(sweep_path, chain_index, parts_dir, on_written=None, resolved=None
 
     try:
         api.run_family(cfg, model, mcfg, source, [v for _, v in names], trim_result=tr,
-                       seed=seed, on_run=write, parameter=sweep.parameter)
-    except api.ManeuverNotConverged as exc:  # kept (flagged); it ends the chain
+                       seed=seed, on_run=write, parameter=sweep.parameter,
+                       keep_going=sweep.after_failure == "continue")
+    except api.ManeuverNotConverged as exc:  # after_failure: stop; kept (flagged)
         write(exc.run)
     return written
 
@@ -227,15 +230,12 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
     if not resume:
         for p in parts_dir.glob("case_*.h5"):
             p.unlink()
-    chains = {}
-    for name, i, _ in sweep.cases():
-        chains.setdefault(i, []).append(name)
     tasks, reused = [], []
-    for i, names in chains.items():
-        done, last = plan.get(i, (0, None))
-        reused += names[:done]
-        if done < len(names):
-            kwargs = {"resolved": resolved, "skip": done,
+    for i, names in sweep.chain_names().items():
+        done, last, kept = plan.get(i, (0, None, []))
+        reused += names[:done] + kept
+        if done + len(kept) < len(names):
+            kwargs = {"resolved": resolved, "skip": done, "kept": kept,
                       "seed_from": (str(output.resolve()), last) if last else None}
             # absolute paths: a Dask worker runs in its own folder (it must see this one:
             # README, "A Dask cluster")
@@ -322,18 +322,16 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
 
 
 def chain_progress(sweep, output, parts_dir):
-    """{chain: (cases stored, the last of them)}: a chain goes on after its longest prefix of
-    stored converged cases (a failed case and everything after it is solved again)."""
+    """{chain: (cases stored, the last of them, later stored cases)}: a chain goes on after
+    its longest prefix of stored converged cases; a case that did not converge is solved
+    again, and so is every case after it that is not stored converged (a chain that went on
+    past a failure, sweep file ``after_failure``, keeps its later converged cases)."""
     rows = store.read_cases(output)
     parts = {p.stem for p in Path(parts_dir).glob("case_*.h5")} if parts_dir.exists() else set()
-    progress, broken = {}, set()
-    for name, i, _ in sweep.cases():
-        done, last = progress.get(i, (0, None))
-        if i in broken:
-            continue
-        if (name in rows and rows[name]["converged"]) or name in parts:
-            progress[i] = (done + 1, name)
-        else:
-            progress[i] = (done, last)
-            broken.add(i)
+    progress = {}
+    for i, names in sweep.chain_names().items():
+        stored = [(n in rows and rows[n]["converged"]) or n in parts for n in names]
+        done = stored.index(False) if False in stored else len(names)
+        progress[i] = (done, names[done - 1] if done else None,
+                       [n for n, s in zip(names[done:], stored[done:]) if s])
     return progress

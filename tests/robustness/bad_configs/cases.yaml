@@ -986,6 +986,14 @@ cases:
   - chains.1
   - at least 1 item
   why: an empty chain
+- file: sweep/after_failure_unknown.yaml
+  command: sweep {file}
+  code: 2
+  expect:
+  - after_failure
+  - continue
+  - stop
+  why: after_failure is continue or stop
 - file: sweep/family_unknown.yaml
   command: sweep {file}
   code: 2
