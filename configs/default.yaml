@@ -14,4 +14,9 @@ trim:
   #   zero_pitch:       body axis horizontal
   extra_condition: least_deflection
   max_pitch_deg: 15.0
+  # forbid: the trim keeps the transom off the cavity wall (every maneuver starts from it, and
+  # the no-contact constraint holds from t = 0); if IPOPT finds a trim that planes on the wall
+  # (below about 30 m/s), it searches again with the transom kept off and refuses the speed
+  # if there is none. allow: a planing trim is accepted (a choice of this project, spec 8).
+  planing: forbid
   solver: {tol: 1.0e-10, max_iter: 200}

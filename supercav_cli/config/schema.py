@@ -429,6 +429,9 @@ class Trim(Strict):
     speed: Range(40, 200, lo_open=False, why="supercavitating flight") = 85.0
     extra_condition: Literal["least_deflection", "least_thrust", "zero_pitch"] = "least_deflection"
     max_pitch_deg: Annotated[float, Field(gt=0, lt=90, allow_inf_nan=False, strict=True)] = 15.0
+    # forbid: a trim must keep the transom off the cavity wall (the maneuvers start from it and
+    # their no-contact constraint holds from t = 0); allow: a planing trim is accepted
+    planing: Literal["forbid", "allow"] = "forbid"
     solver: IpoptOptions = IpoptOptions(tol=1e-10)
 
 

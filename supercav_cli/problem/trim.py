@@ -21,6 +21,11 @@ EQUILIBRIUM_TOLERANCE = 1e-6
 VELOCITY_AND_RATES = slice(STATE.slices("velocity").start, STATE.slices("rate").stop)
 
 
+def planing(result):
+    """Does the trim ride on the cavity wall (the transom immersed, a planing force)?"""
+    return result.transom_immersion > 0.0
+
+
 class TrimNotFound(Exception):
     """No trim exists (or IPOPT could not find one) for the requested condition."""
 
@@ -40,6 +45,7 @@ class TrimResult:
     wall_time: float
     success: bool
     residual_accel: float = float('nan')  # largest |acceleration| (m/s^2, rad/s^2)
+    transom_immersion: float = float('nan')  # m, h_p: > 0 the transom is in the cavity wall
 
 
 def level_state(speed, heading, pitch, roll):
@@ -67,7 +73,10 @@ class TrimProblem:
         return z[0], z[1], z[2:] * self.scale
 
 
-def trim_problem(model, speed, heading=0.0, extra_condition="least_deflection", max_pitch=None):
+def trim_problem(model, speed, heading=0.0, extra_condition="least_deflection", max_pitch=None,
+                 no_contact=False):
+    """``no_contact``: the transom kept off the cavity wall (h_p <= 0) as a constraint; used
+    only to search again when the free trim NLP has found a planing trim (solve/trim.py)."""
     max_pitch = max_pitch if max_pitch is not None else math.radians(15)
     nu = model.n_controls
     z = ca.MX.sym("z", 2 + nu)  # [theta, phi, controls / scale]
@@ -89,6 +98,9 @@ def trim_problem(model, speed, heading=0.0, extra_condition="least_deflection", 
     if extra_condition == "zero_pitch":
         g = ca.vertcat(g, theta)
         lbg, ubg = lbg + [0.0], ubg + [0.0]
+    if no_contact:
+        g = ca.vertcat(g, model.contact(y, u)[1])  # h_p, m
+        lbg, ubg = lbg + [-np.inf], ubg + [0.0]
     lbx = np.concatenate([[-max_pitch, -math.pi / 4], model.control_lower / scale])
     ubx = np.concatenate([[max_pitch, math.pi / 4], model.control_upper / scale])
     if model.trim_ventilation is not None:  # the gas flow that holds the configured sigma
@@ -119,6 +131,7 @@ def trim_result(model, problem, res, speed, heading):
                      [VELOCITY_AND_RATES]).max()
     result.success = res.success and accel_v < EQUILIBRIUM_TOLERANCE
     result.residual_accel = float(accel_v)
+    result.transom_immersion = float(model.contact(state, controls)[1])
     if not result.success:
         raise TrimNotFound(
             f"no level trim at {speed:g} m/s within the actuator and pitch limits: IPOPT "

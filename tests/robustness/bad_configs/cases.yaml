@@ -377,6 +377,14 @@ cases:
   - trim.extra_condition
   - did you mean 'least_thrust'
   why: a misspelt trim condition
+- file: model/trim_planing_unknown.yaml
+  command: trim -c {file}
+  code: 2
+  expect:
+  - trim.planing
+  - forbid
+  - allow
+  why: trim.planing is forbid or allow
 - file: model/max_pitch_90.yaml
   command: trim -c {file}
   code: 2
