@@ -52,10 +52,14 @@ def test_optima_are_the_pinned_ones(report, stem):
         c = cases[name]
         assert c["value"] == ref["value"]
         t, obj = c["solver"]["final_time"], c["solver"]["objective"]
-        assert t == pytest.approx(ref["duration_s"], rel=tol["duration_relative"]), \
-            f"{stem} {name} ({ref['value']:g}): T = {t:.6f} s, pinned {ref['duration_s']:.6f} s"
-        assert obj == pytest.approx(ref["objective"], rel=tol["objective_relative"]), \
-            f"{stem} {name}: objective {obj:.6f}, pinned {ref['objective']:.6f}"
+        # the pinned optimum, or another local optimum this case was seen to reach on another
+        # processor (recorded by scripts/pin_results.py --alternatives, which says why)
+        known = [ref, *ref.get("alternatives", [])]
+        assert any(t == pytest.approx(k["duration_s"], rel=tol["duration_relative"]) and
+                   obj == pytest.approx(k["objective"], rel=tol["objective_relative"])
+                   for k in known), \
+            (f"{stem} {name} ({ref['value']:g}): T = {t:.6f} s, objective {obj:.6f}; pinned "
+             + ", ".join(f"{k['duration_s']:.6f} s / {k['objective']:.6f}" for k in known))
 
 
 @pytest.mark.parametrize("stem", SWEEPS)
