@@ -5,7 +5,9 @@ paper's qualitative claims (Fig. 8, 11, 17) asserted on the same data.
 One `supercav report --workers 1` run of the shipped sweeps feeds every test here: 297 s
 alone on a cold cache, 325-351 s beside the suite's other worker, the suite's longest file (one
 process: with 2 workers its pool only competed with the suite's other worker for the 2 cores;
-the suite took 6 min 25 s with 2, 6 min 15 s with 1).
+the suite took 6 min 25 s with 2, 6 min 15 s with 1). On a 2-core AMD EPYC (2026-12-18) the
+same run took 787 s alone and 754-853 s in the suite: 334 s of it the tracking sweep, 219 s
+of that its 150 -> 180 deg continuation step (docs/solver.md, mumps_pivtol).
 """
 
 import json

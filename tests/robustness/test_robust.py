@@ -196,7 +196,10 @@ def test_trim_and_rerun_obey_overwrite(tmp_path):
 def test_rerun_reproduces_a_dive_from_stored_configs(tmp_path):
     sub = tmp_path / "elsewhere"
     sub.mkdir()
+    # 20 continuation intervals as on the grid: with the file's 80 the step took 659
+    # iterations (17 s) instead of 42
     m = maneuver_file(sub, "mine.yaml", **{"cost.rate_weight": 0.02,
+                                           "continuation.intervals": 20,
                                            "compiled_code.enabled": False})
     res = run_cli(["dive", "--depth", 4, "--nodes", 20, "-m", m, "-o", "d.h5", "-q"], tmp_path)
     assert res.returncode == 0, res.stderr
