@@ -27,7 +27,12 @@ def planing(result):
 
 
 class TrimNotFound(Exception):
-    """No trim exists (or IPOPT could not find one) for the requested condition."""
+    """No trim exists (or IPOPT could not find one) for the requested condition; ``status``
+    and ``iterations`` are IPOPT's."""
+
+    def __init__(self, message, status=None, iterations=None):
+        super().__init__(message)
+        self.status, self.iterations = status, iterations
 
 
 @dataclass
@@ -131,11 +136,12 @@ def trim_result(model, problem, res, speed, heading):
                      [VELOCITY_AND_RATES]).max()
     result.success = res.success and accel_v < EQUILIBRIUM_TOLERANCE
     result.residual_accel = float(accel_v)
-    result.transom_immersion = float(model.contact(state, controls)[1])
+    result.transom_immersion = float(parts["h_p"])
     if not result.success:
         raise TrimNotFound(
             f"no level trim at {speed:g} m/s within the actuator and pitch limits: IPOPT "
             f"{res.status} after {res.iterations} iterations, left force imbalance "
             f"{result.residual_force:.3g} N, moment imbalance {result.residual_moment:.3g} N m "
-            f"(the cavitator and fins cannot carry the weight and balance the moments)")
+            f"(the cavitator and fins cannot carry the weight and balance the moments)",
+            res.status, res.iterations)
     return result

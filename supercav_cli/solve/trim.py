@@ -18,21 +18,25 @@ def solve_trim(model, speed, heading=0.0, extra_condition="least_deflection", ma
     that second solve carries the constraint, so a trim clear of the wall is computed as
     before, to the last digit."""
     options = ipopt_options(**(solver_options or {}))
-    problem = trim_problem(model, speed, heading, extra_condition, max_pitch)
-    res = NlpSolver(problem.nlp, options).solve(problem.x0, problem.lbx, problem.ubx,
-                                                problem.lbg, problem.ubg)
-    result = trim_result(model, problem, res, speed, heading)
+    free = trim_problem(model, speed, heading, extra_condition, max_pitch)
+    result = solve_trim_problem(model, free, options, speed, heading)
     if allow_planing or not planing(result):
         return result
     clear = trim_problem(model, speed, heading, extra_condition, max_pitch, no_contact=True)
-    res = NlpSolver(clear.nlp, options).solve(clear.x0, clear.lbx, clear.ubx, clear.lbg,
-                                              clear.ubg)
     try:
-        return trim_result(model, clear, res, speed, heading)
+        return solve_trim_problem(model, clear, options, speed, heading)
     except TrimNotFound as exc:
         raise TrimNotFound(
             f"no level trim at {speed:g} m/s clear of the cavity wall: the only one found "
             f"planes on it (transom {result.transom_immersion:.3g} m into the wall, pitch "
             f"{math.degrees(result.pitch):.3g} deg, positive nose down; config trim.planing: "
-            f"allow accepts it); kept off the wall, IPOPT ended {res.status} after "
-            f"{res.iterations} iterations") from exc
+            f"allow accepts it); kept off the wall, IPOPT ended {exc.status} after "
+            f"{exc.iterations} iterations", exc.status, exc.iterations) from exc
+
+
+def solve_trim_problem(model, problem, options, speed, heading=0.0):
+    """The TrimResult of one trim NLP (problem/trim.py TrimProblem) solved with IPOPT
+    ``options``; raises TrimNotFound."""
+    res = NlpSolver(problem.nlp, options).solve(problem.x0, problem.lbx, problem.ubx,
+                                                problem.lbg, problem.ubg)
+    return trim_result(model, problem, res, speed, heading)

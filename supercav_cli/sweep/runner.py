@@ -66,7 +66,8 @@ def run_chain(sweep_path, chain_index, parts_dir, on_written=None, resolved=None
                 seed = (previous, base)
             else:  # the primary stays; the previous case's swept value is where to go on
                 seed = (mcfg.section_value(), base, previous)
-    names = [(n, v) for n, v in names[skip:] if n not in set(kept)]
+    kept = set(kept)
+    names = [(n, v) for n, v in names[skip:] if n not in kept]
     by_value = {v: n for n, v in names}
     written = []
 

@@ -193,17 +193,16 @@ def test_trim_too_slow_raises(model_config, model):
 def test_a_trim_clear_of_the_wall_is_the_same_with_the_no_contact_row(model, trim85):
     """The re-solve with the transom kept off the wall (used when the free NLP finds a planing
     trim) changes nothing where the transom is clear: same equilibrium, the row inactive."""
-    from supercav_cli.problem.trim import planing, trim_problem, trim_result
-    from supercav_cli.solve.ipopt import NlpSolver, ipopt_options
+    from supercav_cli.problem.trim import planing, trim_problem
+    from supercav_cli.solve.ipopt import ipopt_options
+    from supercav_cli.solve.trim import solve_trim_problem
 
     assert trim85.transom_immersion < -0.01 and not planing(trim85)  # 58 mm clear
     h_p = float(model.contact(trim85.state, trim85.controls)[1])
     assert trim85.transom_immersion == pytest.approx(h_p, abs=1e-12)
     problem = trim_problem(model, 85.0, no_contact=True)
     assert len(problem.lbg) == 7 and problem.ubg[-1] == 0.0
-    res = NlpSolver(problem.nlp, ipopt_options(tol=1e-10)).solve(
-        problem.x0, problem.lbx, problem.ubx, problem.lbg, problem.ubg)
-    clear = trim_result(model, problem, res, 85.0, 0.0)
+    clear = solve_trim_problem(model, problem, ipopt_options(tol=1e-10), 85.0)
     np.testing.assert_allclose(clear.controls, trim85.controls, rtol=1e-6, atol=1e-8)
     assert clear.pitch == pytest.approx(trim85.pitch, abs=1e-8)
 
@@ -211,11 +210,10 @@ def test_a_trim_clear_of_the_wall_is_the_same_with_the_no_contact_row(model, tri
 def test_no_trim_at_20_m_s_keeps_the_transom_off_the_wall(model):
     """At 20 m/s the only level trims plane on the wall (found on some machines, nose 4 deg
     up, the transom 0.15 m in): with the transom kept off, the trim NLP has no solution."""
-    from supercav_cli.problem.trim import trim_problem, trim_result
-    from supercav_cli.solve.ipopt import NlpSolver, ipopt_options
+    from supercav_cli.problem.trim import trim_problem
+    from supercav_cli.solve.ipopt import ipopt_options
+    from supercav_cli.solve.trim import solve_trim_problem
 
     problem = trim_problem(model, 20.0, no_contact=True)
-    res = NlpSolver(problem.nlp, ipopt_options(tol=1e-10)).solve(
-        problem.x0, problem.lbx, problem.ubx, problem.lbg, problem.ubg)
     with pytest.raises(TrimNotFound, match="20 m/s"):
-        trim_result(model, problem, res, 20.0, 0.0)
+        solve_trim_problem(model, problem, ipopt_options(tol=1e-10), 20.0)
