@@ -118,12 +118,10 @@ def main_options(version: bool = typer.Option(False, "--version", callback=versi
 
 def _shipped_model_value(file, *keys):
     """A number of a shipped model config, for --help (never fails: help text only)."""
-    import yaml
-
-    from supercav_cli.config.loader import package_config
+    from supercav_cli.config.loader import shipped_data
 
     try:
-        data = yaml.safe_load(package_config(file).read_text())
+        data = shipped_data(file)
         for key in keys:
             data = data[key]
         return f"{data:g}"
@@ -344,12 +342,10 @@ JsonOpt = Flag("--json", help="Print the summary as JSON.")
 
 def _shipped_value(family, key):
     """The value at the dotted ``key`` of the family's shipped maneuver file (for --help)."""
-    import yaml
-
-    from supercav_cli.config.loader import package_config
+    from supercav_cli.config.loader import shipped_data
 
     try:
-        data = yaml.safe_load(package_config(f"maneuvers/{family}.yaml").read_text())
+        data = shipped_data(f"maneuvers/{family}.yaml")
         for part in key.split("."):
             data = data[part]
         return data if isinstance(data, (int, float)) else None

@@ -41,10 +41,13 @@ DEFAULT_MODEL_CONFIG = "default.yaml"
 
 
 # ----------------------------------------------------------------------------- YAML reading
-class _Loader(yaml.SafeLoader):
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     """SafeLoader that also reads 1e-6 and 6.0e4 as numbers, as YAML 1.2 does (YAML 1.1, and
     so PyYAML, wants a dot and a signed exponent: 1.0e-6, 6.0e+4, and reads the others as
-    strings, which the strict number fields would then refuse)."""
+    strings, which the strict number fields would then refuse).
+
+    libyaml's parser (CSafeLoader) where PyYAML was built with it: it composes the same nodes,
+    with the same line marks, about 10x faster than the pure-Python one."""
 
 
 _Loader.add_implicit_resolver(
@@ -97,9 +100,7 @@ def read_yaml(path, included_by=None):
         raise ConfigError(f"{path}:{line}: not UTF-8 text: byte 0x{raw[exc.start]:02x} at "
                           f"offset {exc.start} (allowed: a UTF-8 YAML file)") from None
     try:
-        node = yaml.compose(text, Loader=_Loader)
-        _check_expansion(node, path)
-        data = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader)
+        node, data = _compose_and_construct(text, lambda node: _check_expansion(node, path))
     except RecursionError:  # PyYAML parses nested collections recursively
         raise ConfigError(f"{path}: the YAML nests too deeply (allowed: a config nested a "
                           f"few levels)") from None
@@ -119,6 +120,36 @@ def read_yaml(path, included_by=None):
     _record_lines(node, (), lines, path)
     _LINES[str(path)] = lines
     return data, lines
+
+
+def _compose_and_construct(text, check=None):
+    """(node graph, data) of a YAML text, parsed once: the graph is composed, ``check``ed
+    (aliases that expand too far are refused before anything is built from them) and then
+    constructed into Python values."""
+    if isinstance(text, str):  # libyaml reads UTF-8 bytes: a lone surrogate cannot be one
+        try:
+            text = text.encode("utf-8")
+        except UnicodeEncodeError as exc:
+            raise yaml.YAMLError(f"not UTF-8 text: character {exc.start} is a lone "
+                                 f"surrogate") from None
+    loader = _Loader(text)
+    try:
+        node = loader.get_single_node()
+        if check is not None:
+            check(node)
+        return node, (None if node is None else loader.construct_document(node))
+    finally:
+        loader.dispose()
+
+
+def shipped_data(name):
+    """The parsed data of a shipped config (e.g. for --help); parsed once per process."""
+    if name not in _SHIPPED:
+        _SHIPPED[name] = _compose_and_construct(package_config(name).read_text())[1]
+    return _SHIPPED[name]
+
+
+_SHIPPED = {}
 
 
 # Limits of what a config file may be: configs are a few kB; anything far larger, or aliases
@@ -711,7 +742,7 @@ def check_maneuver(mcfg, cfg, source, overrides=None, swept=None):
 def model_config_from_yaml(text, source):
     """A ModelConfig from the resolved YAML stored in a result file."""
     try:
-        data = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader)
+        data = _compose_and_construct(text)[1]
     except yaml.YAMLError:
         raise ConfigError(f"{source}: stored config is not valid YAML") from None
     return validate(ModelConfig, data, source, {})
@@ -721,8 +752,7 @@ def maneuver_config_from_yaml(text, source):
     """A maneuver config from YAML text (e.g. the resolved ``maneuver_config`` stored in a
     result file), validated like a maneuver file; ``source`` names it in error messages."""
     try:
-        node = yaml.compose(text, Loader=_Loader)
-        data = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader)
+        node, data = _compose_and_construct(text)
     except yaml.YAMLError:
         raise ConfigError(f"{source}: stored maneuver config is not valid YAML") from None
     if not isinstance(data, dict):

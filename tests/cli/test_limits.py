@@ -5,7 +5,6 @@ the umask, help that shows the shipped defaults, --json naming its output."""
 import json
 import os
 import stat
-import time
 
 import h5py
 import pytest
@@ -14,20 +13,19 @@ from typer.testing import CliRunner
 from supercav_cli.cli import app
 from supercav_cli.io.files import write_text
 
-from helpers.cli import maneuver_file, run_cli
+from helpers.cli import forbid_solves, maneuver_file, run_cli
 
 
 def refused(args, code=2, *needles, cwd=None):
-    start = time.perf_counter()
-    res = CliRunner().invoke(app, [str(a) for a in args])
-    elapsed = time.perf_counter() - start
+    with pytest.MonkeyPatch.context() as mp:  # refused before any work: no NLP, no flight
+        forbid_solves(mp)
+        res = CliRunner().invoke(app, [str(a) for a in args])
     assert res.exception is None or isinstance(res.exception, SystemExit), repr(res.exception)
     assert res.exit_code == code, (res.exit_code, res.output)
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("supercav: error: "), res.stderr
     for needle in needles:
         assert needle in lines[0], (needle, lines[0])
-    assert elapsed < 2.0, f"{elapsed:.2f} s: refused only after work"
     return lines[0]
 
 

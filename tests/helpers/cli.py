@@ -30,3 +30,22 @@ def maneuver_file(tmp_path, name, family="dive", **changes):
     path = tmp_path / name
     path.write_text(yaml.safe_dump(data))
     return path
+
+
+class SolveStarted(AssertionError):
+    """Raised by ``forbid_solves`` when an NLP or an integrator is built."""
+
+
+def forbid_solves(monkeypatch):
+    """Make building an NLP or an integrator raise SolveStarted in this test: input that must
+    be refused before any work is checked by what it started, not by a wall time (which a
+    busy machine stretches)."""
+    import casadi
+
+    def refuse(kind):
+        def raiser(*args, **kwargs):
+            raise SolveStarted(f"a {kind} was built for input that should have been refused")
+        return raiser
+
+    monkeypatch.setattr(casadi, "nlpsol", refuse("solver (nlpsol)"))
+    monkeypatch.setattr(casadi, "integrator", refuse("flight (integrator)"))

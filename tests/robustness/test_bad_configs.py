@@ -12,7 +12,6 @@ import re
 import shlex
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -21,11 +20,11 @@ from typer.testing import CliRunner
 
 from supercav_cli.cli import app
 
+from helpers.cli import forbid_solves
+
 CORPUS = Path(__file__).parent / "bad_configs"
 MANIFEST = yaml.safe_load((CORPUS / "cases.yaml").read_text())["cases"]
 MARK = "# <-"
-# a load-time failure reads YAML only (well under 0.1 s); a trim or an NLP build takes longer
-MAX_SECONDS = 2.0
 
 
 def expected_line(case):
@@ -86,9 +85,8 @@ def test_bad_config(case, runner, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # a default output would land here: none must appear
     corpus_before = files_under(CORPUS)
     out = tmp_path / "out.h5"
-    start = time.perf_counter()
+    forbid_solves(monkeypatch)  # validation must not wait for a solve
     result = runner.invoke(app, argv(case, out))
-    elapsed = time.perf_counter() - start
     assert result.exception is None or isinstance(result.exception, SystemExit), \
         repr(result.exception)
     assert result.exit_code == case["code"], (result.exit_code, result.stdout, result.stderr)
@@ -96,7 +94,6 @@ def test_bad_config(case, runner, tmp_path, monkeypatch):
     assert result.stdout == "", result.stdout
     assert files_under(tmp_path) == [], files_under(tmp_path)  # no out.h5, .tmp or .parts
     assert files_under(CORPUS) == corpus_before
-    assert elapsed < MAX_SECONDS, f"{elapsed:.2f} s: validation must not wait for a solve"
 
 
 SUBPROCESS_CASES = ["model/mass_negative.yaml", "files/not_utf8.yaml",

@@ -1,15 +1,14 @@
 """Damaged result files and hostile input files (issue 12), made here from one good file.
 
 Every damaged file given to `verify`, `plot` or `rerun` must be refused the usual way: exit
-code 2, one line 'supercav: error: FILE: ...', no traceback, nothing written, within a
-second or two. Every hostile config (a YAML bomb, a recursive alias, a device, a FIFO, a
+code 2, one line 'supercav: error: FILE: ...', no traceback, nothing written, and no NLP or
+flight started for it. Every hostile config (a YAML bomb, a recursive alias, a device, a FIFO, a
 huge or binary file) is refused before it is expanded or read whole."""
 
 import functools
 import os
 import shutil
 import stat
-import time
 
 import h5py
 import numpy as np
@@ -19,9 +18,7 @@ from typer.testing import CliRunner
 from supercav_cli.cli import app
 from supercav_cli.model.states import STATE
 
-from helpers.cli import maneuver_file
-
-MAX_SECONDS = 3.0  # reading and checking a file, never a solve
+from helpers.cli import forbid_solves, maneuver_file
 
 
 @pytest.fixture(scope="module")
@@ -98,9 +95,9 @@ DAMAGES = {
 
 def refused(args, tmp_path, expect=None):
     before = sorted(p.name for p in tmp_path.iterdir())
-    start = time.perf_counter()
-    res = CliRunner().invoke(app, [str(a) for a in args])
-    elapsed = time.perf_counter() - start
+    with pytest.MonkeyPatch.context() as mp:  # reading and checking a file, never a solve
+        forbid_solves(mp)
+        res = CliRunner().invoke(app, [str(a) for a in args])
     assert res.exception is None or isinstance(res.exception, SystemExit), \
         repr(res.exception)
     assert res.exit_code == 2, (res.exit_code, res.output)
@@ -110,7 +107,6 @@ def refused(args, tmp_path, expect=None):
     if expect:
         assert expect in lines[0], lines[0]
     assert sorted(p.name for p in tmp_path.iterdir()) == before  # nothing written
-    assert elapsed < MAX_SECONDS, elapsed
     return lines[0]
 
 
