@@ -84,6 +84,7 @@ def handled_errors():
     from supercav_cli.api import ManeuverNotConverged
     from supercav_cli.problem.trim import TrimNotFound
     from supercav_cli import interrupt
+    from supercav_cli.io.files import release_outputs
 
     try:
         yield
@@ -102,6 +103,8 @@ def handled_errors():
             raise
         # a signal that a library (CasADi, HDF5) turned into its own error
         exit_interrupted(interrupt.Interrupted(interrupt.pending()))
+    finally:
+        release_outputs()  # the outputs this command locked (io/files.py)
 
 
 def version_callback(value: bool):

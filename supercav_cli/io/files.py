@@ -26,7 +26,8 @@ def check_output(path, overwrite, what="--output"):
     """Fail early, before any work, if writing ``path`` would be refused at the end: an empty
     name, a folder, something that is not a regular file (a device, a FIFO: never replaced,
     even with --overwrite), an existing file without ``overwrite``, a folder that cannot be
-    created or written."""
+    created or written, or another run writing it (``lock_output``: taken here, before the
+    existence check, and held until ``release_outputs``)."""
     text = str(path)
     if not text.strip():
         raise OutputError(f"{what}: empty file name (allowed: a file name, e.g. "
@@ -35,6 +36,7 @@ def check_output(path, overwrite, what="--output"):
         raise OutputError(f"{path}: names a folder (ends with '{os.sep}'); give a file name "
                           f"in it, e.g. {Path(text) / 'result.h5'}")
     path = Path(path)
+    lock_output(path)
     try:
         info = os.stat(path)
     except (FileNotFoundError, NotADirectoryError):  # the latter: check_folder names the file
@@ -52,6 +54,86 @@ def check_output(path, overwrite, what="--output"):
             raise OutputError(f"{path}: file exists; pass --overwrite to replace it or choose "
                               f"another {what}")
     check_folder(path.parent)
+
+
+# ----------------------------------------------------------------------------- output locks
+# One run writes an output at a time. A run takes an exclusive lock (flock) on a lock file of
+# its own for each output before it checks whether the output exists, and holds it until the
+# command ends; a second run that asks for the same output is refused at once (exit code 4)
+# with the first run's PID and command line. The OS releases a lock when its process dies, so a
+# killed run never blocks the next one. The lock files live in one folder per user outside the
+# output's folder (named by a hash of the output's absolute path), so they exist whether or not
+# the output's folder does yet, cover everything written next to the output (a sweep's
+# <output>.parts/, the .not-verified.h5 and .not-converged.h5 files) and leave nothing beside
+# the results.
+_HELD = {}  # lock file path -> open file descriptor holding its lock
+
+
+def lock_folder():
+    """The folder of this user's lock files (made on first use, private)."""
+    folder = Path(os.environ.get("SUPERCAV_LOCKS") or
+                  Path(tempfile.gettempdir()) / f"supercav-locks-{os.getuid()}")
+    folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+    return folder
+
+
+def lock_file(path):
+    """The lock file of an output: the same for every spelling of its path."""
+    import hashlib
+
+    key = os.path.realpath(os.path.abspath(path)).encode("utf-8", "surrogateescape")
+    return lock_folder() / f"{hashlib.sha256(key).hexdigest()[:32]}.lock"
+
+
+def _holder(lock):
+    try:
+        text = lock.read_text(errors="replace").strip()
+    except OSError:
+        text = ""
+    return f" ({text})" if text else ""
+
+
+def lock_output(path):
+    """Take this process's exclusive lock on the output ``path`` (nothing if it holds it
+    already); raise OutputError naming the holder when another run has it."""
+    import fcntl
+    import sys
+
+    lock = lock_file(path)
+    if str(lock) in _HELD:
+        return
+    for _attempt in range(10):
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o600)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise OutputError(f"{path}: another supercav run is writing this output"
+                              f"{_holder(lock)}; wait for it to end or choose another "
+                              f"output") from None
+        try:  # the holder before may have removed the file between our open and our lock
+            same = os.fstat(fd).st_ino == os.stat(lock).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)
+    else:  # pragma: no cover - ten removals in a row
+        raise OutputError(f"{path}: its lock file {lock} keeps being removed")
+    os.ftruncate(fd, 0)
+    os.write(fd, f"pid {os.getpid()}: {' '.join(sys.argv)}".encode("utf-8", "replace"))
+    _HELD[str(lock)] = fd
+
+
+def release_outputs():
+    """Release every output lock this process holds (the end of a command)."""
+    while _HELD:
+        lock, fd = _HELD.popitem()
+        try:
+            os.unlink(lock)  # still locked: a run that opened it sees the removal and retries
+        except OSError:
+            pass
+        os.close(fd)
 
 
 def check_folder(folder):

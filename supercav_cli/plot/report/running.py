@@ -6,7 +6,7 @@ import time
 from pathlib import Path
 
 from supercav_cli.errors import ConfigError, OutputError
-from supercav_cli.io.files import write_text
+from supercav_cli.io.files import lock_output, write_text
 from supercav_cli.plot import figures as F
 from supercav_cli.plot.readers import read_result
 from supercav_cli.plot.render import make_dir, save_figures
@@ -68,6 +68,7 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
     say = progress or (lambda m: None)
     start = time.perf_counter()
     outdir = Path(outdir)
+    lock_output(outdir)  # one report run per folder (io/files.py), before the folder is read
     files = sweep_files(sweeps_dir, physics)
     sweeps = []
     for path in files:
