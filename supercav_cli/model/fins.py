@@ -136,31 +136,41 @@ class PiecewiseCubic:
     def __init__(self, knots, coefficients, degree=3):
         t = np.asarray(knots, float)
         edges = np.unique(t[degree:len(t) - degree])
+        # each span's cubic, exactly, from four points inside it (the basis of all spans'
+        # points at once: bspline_basis works row by row)
+        frac = np.array([0.1, 0.4, 0.7, 0.9])
+        pts = [a + (b - a) * frac for a, b in zip(edges[:-1], edges[1:])]
+        basis = bspline_basis(t, np.concatenate(pts), degree) if pts else None
+        coefficients = np.asarray(coefficients, float)
         polys = []
-        for a, b in zip(edges[:-1], edges[1:]):
-            # the span's cubic, exactly, from four points inside it
-            pts = a + (b - a) * np.array([0.1, 0.4, 0.7, 0.9])
-            values = bspline_basis(t, pts, degree) @ np.asarray(coefficients, float)
-            polys.append(np.linalg.solve(np.vander(pts - a, degree + 1), values))
+        for k, (a, p) in enumerate(zip(edges[:-1], pts)):
+            values = basis[4 * k:4 * k + 4] @ coefficients
+            polys.append(np.linalg.solve(np.vander(p - a, degree + 1), values))
         starts = edges[:-1]
         self.interior = [float(v) for v in starts[1:]]
         self.starts = starts
         self.coefs = list(np.array(polys).T)  # highest power first
 
-    def _select(self, x, values):
-        """values[k] on span k: a sum of steps (what ca.pw_const does, but also for MX)."""
+    def _select(self, x, values, steps=None):
+        """values[k] on span k: a sum of steps (what ca.pw_const does, but also for MX).
+        ``steps``: a dict that keeps each comparison x >= t, shared by the selections of one
+        evaluation."""
+        steps = {} if steps is None else steps
         out = float(values[0])
         for k, t in enumerate(self.interior):
             jump = float(values[k + 1] - values[k])
             if jump != 0.0:
-                out = out + jump * (x >= t)
+                if k not in steps:
+                    steps[k] = x >= t
+                out = out + jump * steps[k]
         return out
 
     def __call__(self, x):
-        dx = x - self._select(x, self.starts)
+        steps = {}
+        dx = x - self._select(x, self.starts, steps)
         value = 0
         for row in self.coefs:
-            value = value * dx + self._select(x, row)
+            value = value * dx + self._select(x, row, steps)
         return value
 
 
@@ -187,8 +197,22 @@ class TableFinCoefficients:
             u_, s_, vt = np.linalg.svd(c, full_matrices=False)
             self.terms[name] = [(PiecewiseCubic(tx, u_[:, r] * s_[r]), PiecewiseCubic(ty, vt[r]))
                                 for r in range(len(s_)) if s_[r] > rank_tolerance * s_[0]]
+        self._function = None
 
     def __call__(self, alpha, dbar):
+        """(C_axial, C_side, C_normal) at (alpha, dbar). On scalar SX the expression is
+        built once, as an SX Function of two symbols, and called on the arguments, which
+        inlines the same operations: the vehicle model asks for it eight times (four fins, in
+        the loads of both the dynamics and the breakdown), and building the span selections
+        in Python was most of the model's build."""
+        if _scalar_sx(alpha) and _scalar_sx(dbar):
+            if self._function is None:
+                a, d = ca.SX.sym("alpha"), ca.SX.sym("dbar")
+                self._function = ca.Function("fin_table", [a, d], list(self._expression(a, d)))
+            return tuple(self._function(alpha, dbar))
+        return self._expression(alpha, dbar)
+
+    def _expression(self, alpha, dbar):
         a = ca.fmin(ca.fmax(alpha, self.alpha_range[0]), self.alpha_range[1])
         out = []
         for name in ("axial", "side", "normal"):
@@ -197,6 +221,11 @@ class TableFinCoefficients:
                 value = value + fa(a) * fd(dbar)
             out.append(value)
         return tuple(out)
+
+
+def _scalar_sx(x):
+    """A 1 x 1 SX expression (numbers, MX and vectors take the expression directly)."""
+    return isinstance(x, ca.SX) and x.is_scalar()
 
 
 def flat_plate_table(alpha_deg, dbar, slope_small, slope_large, break_deg, axial):
