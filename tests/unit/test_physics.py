@@ -649,6 +649,25 @@ def test_numpy_bicubic_spline_matches_fitpack():
     assert np.allclose(ours, ref.ev(pa, pd), atol=1e-11)
 
 
+def test_fin_table_on_sx_is_the_expression_built_directly():
+    """On SX the table's coefficients come from its expression built once and inlined: the
+    same numbers (value and derivatives) as building the expression on the arguments."""
+    rng = np.random.default_rng(2)
+    a, d = np.linspace(-0.4, 0.4, 9), np.linspace(0.0, 1.0, 5)
+    table = fins.TableFinCoefficients(a, d, rng.normal(size=(9, 5)), 0 * rng.normal(size=(9, 5)),
+                                      rng.normal(size=(9, 5)))
+    x = ca.SX.sym("x", 2)
+    alpha, dbar = ca.sin(x[0]) * 0.5, x[1] ** 2  # expressions, not the symbols
+    fast = ca.vertcat(*table(alpha, dbar))
+    direct = ca.vertcat(*table._expression(alpha, dbar))
+    f = ca.Function("f", [x], [fast, ca.jacobian(fast, x)])
+    g = ca.Function("g", [x], [direct, ca.jacobian(direct, x)])
+    for point in rng.uniform(-1, 1, (20, 2)):
+        for got, want in zip(f(point), g(point)):
+            assert np.array_equal(np.array(got), np.array(want))
+    assert table._function is not None  # built once, on the first SX call
+
+
 @pytest.mark.parametrize("sign", [1.0, -1.0])
 def test_euler_angles_stay_finite_at_the_vertical(sign):
     # nose straight down/up: sin(theta) = 2 (q0 q2 - q3 q1) = +-1; a quaternion whose norm
