@@ -26,11 +26,19 @@ def controls_at(layout, knots, values, s):
 def lagrange_matrix(x, x_new):
     """L[i, m] = l_m(x_new[i]) for the Lagrange basis on the points x."""
     x, x_new = np.asarray(x, float), np.asarray(x_new, float)
-    out = np.ones((len(x_new), len(x)))
-    for m in range(len(x)):
-        for j in range(len(x)):
+    return lagrange_rows(np.broadcast_to(x, (len(x_new), len(x))), x_new)
+
+
+def lagrange_rows(x, x_new):
+    """L[i, m] = l_m(x_new[i]) for the Lagrange basis on the points x[i] (one row of points
+    per new point, all rows of the same length): lagrange_matrix for many intervals at once,
+    with the same operations in the same order for every element."""
+    x, x_new = np.asarray(x, float), np.asarray(x_new, float)
+    out = np.ones(x.shape)
+    for m in range(x.shape[1]):
+        for j in range(x.shape[1]):
             if j != m:
-                out[:, m] *= (x_new - x[j]) / (x[m] - x[j])
+                out[:, m] *= (x_new - x[:, j]) / (x[:, m] - x[:, j])
     return out
 
 
@@ -59,24 +67,46 @@ class Trajectory:
     def replace(self, **changes):
         return replace(self, **changes)
 
+    def _interval_starts(self):
+        """Index of the first point of every mesh interval, and of the last node."""
+        s, nodes = np.asarray(self.s, float), self.nodes
+        return np.searchsorted(s, nodes - 1e-12 * max(1.0, abs(nodes[-1])))
+
     def interval_slices(self):
         """Point indices of every mesh interval (both end nodes included)."""
-        s, nodes = np.asarray(self.s, float), self.nodes
-        first = np.searchsorted(s, nodes - 1e-12 * max(1.0, abs(nodes[-1])))
-        return [np.arange(first[k], first[k + 1] + 1) for k in range(len(nodes) - 1)]
+        first = self._interval_starts()
+        return [np.arange(first[k], first[k + 1] + 1) for k in range(len(first) - 1)]
 
     def states_at(self, s_new):
         """States at normalized times ``s_new``: the interval's interpolating polynomial."""
         s_new = np.atleast_1d(np.asarray(s_new, float))
         s = np.asarray(self.s, float)
+        states = np.asarray(self.states)
         nodes = self.nodes
         k_of = np.clip(np.searchsorted(nodes, s_new, side="right") - 1, 0, len(nodes) - 2)
-        slices = self.interval_slices()
-        out = np.empty((len(s_new), self.states.shape[1]))
-        for k in np.unique(k_of):
-            idx = slices[k]
-            rows = np.nonzero(k_of == k)[0]
-            out[rows] = lagrange_matrix(s[idx], s_new[rows]) @ self.states[idx]
+        first = self._interval_starts()
+        length = first[k_of + 1] - first[k_of] + 1  # points of each new point's interval
+        out = np.empty((len(s_new), states.shape[1]))
+        # the basis of every new point at once (per interval length), then one product per
+        # interval, as lagrange_matrix(s[idx], s_new[rows]) @ states[idx] of each interval
+        basis = {}
+        where = np.empty(len(s_new), int)  # a new point's row in its length's basis
+        for n in set(length.tolist()):
+            rows = np.flatnonzero(length == n)
+            idx = first[k_of[rows]][:, None] + np.arange(n)
+            basis[n] = lagrange_rows(s[idx], s_new[rows])
+            where[rows] = np.arange(len(rows))
+        # the new points grouped by interval, each group in increasing order
+        order = np.argsort(k_of, kind="stable")
+        sorted_k = k_of[order]
+        bounds = [0, *(np.flatnonzero(sorted_k[1:] != sorted_k[:-1]) + 1).tolist(), len(order)]
+        for a, b in zip(bounds[:-1], bounds[1:]):
+            if a == b:
+                continue
+            group = order[a:b]
+            k = sorted_k[a]
+            lo, hi = first[k], first[k + 1]
+            out[group] = basis[hi - lo + 1][where[group]] @ states[np.arange(lo, hi + 1)]
         return out
 
     def controls_at(self, s_new):

@@ -72,6 +72,31 @@ def test_trajectory_interpolates_each_interval_with_its_polynomial():
     np.testing.assert_allclose(traj.states_at(s_new)[:, 0], cubic(s_new), atol=1e-13)
 
 
+def test_states_at_is_each_intervals_lagrange_product_exactly():
+    """The batched interpolation gives, bit for bit, what each interval's own Lagrange matrix
+    times its states gives (mixed degrees, points outside [0, 1], nodes, any order)."""
+    from supercav_cli.problem.trajectory import lagrange_matrix, lagrange_rows
+
+    rng = np.random.default_rng(7)
+    mesh = Mesh(np.array([0.0, 0.1, 0.35, 0.5, 0.8, 1.0]), [1, 3, 5, 3, 2])
+    scheme = SCHEMES["radau"](mesh)
+    traj = Trajectory(2.0, scheme.points, rng.normal(size=(scheme.n_points, 4)), "linear",
+                      mesh.nodes, np.zeros((6, 1)), mesh.nodes)
+    s_new = np.concatenate([rng.uniform(-0.1, 1.1, 50), mesh.nodes, scheme.points[::-1]])
+    got = traj.states_at(s_new)
+    k_of = np.clip(np.searchsorted(mesh.nodes, s_new, side="right") - 1, 0, mesh.n - 1)
+    slices = traj.interval_slices()
+    for k in range(mesh.n):
+        rows = np.nonzero(k_of == k)[0]
+        idx = slices[k]
+        want = lagrange_matrix(traj.s[idx], s_new[rows]) @ traj.states[idx]
+        assert np.array_equal(got[rows], want)
+    x = np.array([0.0, 0.2, 0.7, 1.0])
+    assert np.array_equal(lagrange_rows(np.tile(x, (9, 1)), s_new[:9]),
+                          lagrange_matrix(x, s_new[:9]))
+    assert traj.states_at([]).shape == (0, 4)
+
+
 @pytest.mark.parametrize("layout, expected", [("constant", [1.0, 1.0, 2.0, 3.0]),
                                               ("linear", [1.0, 1.5, 2.0, 3.0])])
 def test_controls_act_as_their_layout_says(layout, expected):
