@@ -759,6 +759,95 @@ def verify(
             raise typer.Exit(EXIT_NOT_VERIFIED)
 
 
+@app.command()
+def fly(
+    plan: Path = typer.Argument(..., help="A maneuver HDF5 file written by supercav (dive, "
+                                "turn, track, climb)."),
+    scenario: Optional[str] = typer.Option(None, "--scenario", "-s", help="Scenario YAML: "
+                                           "the truth model's dispersions, current, actuators, "
+                                           "sensors, LQR weights (a shipped name such as "
+                                           "dispersed.yaml works from any folder). Default: "
+                                           "the shipped configs/scenarios/nominal.yaml."),
+    controller: Optional[List[str]] = typer.Option(None, "--controller", help="open-loop or "
+                                                   "lqr; repeat for several (they fly the same "
+                                                   "worlds). Default: both."),
+    runs: Optional[int] = typer.Option(None, "--runs", help="Number of runs. Default: the "
+                                       "scenario's runs."),
+    seed: int = typer.Option(0, "--seed", help="Run k's world depends only on (seed, k)."),
+    workers: int = typer.Option(1, "--workers", help="Local processes."),
+    output: Optional[str] = typer.Option(None, "--output", "-o", help="HDF5 file. Default: "
+                                         "outputs/<plan stem>-fly.h5."),
+    overwrite: bool = OverwriteOpt,
+    quiet: bool = QuietOpt,
+    json_out: bool = JsonOpt,
+):
+    """Fly a stored plan many times in a perturbed world, open loop and with a tracker.
+
+    Each run draws its truth model, current, start and sensor errors from the scenario; every
+    controller flies the same worlds. Success is the maneuver's end condition on the flight
+    in the truth model; the summary gives the success rate with its 95 % Wilson interval."""
+    with handled_errors():
+        import json
+        import time as time_
+
+        import yaml
+
+        from supercav_cli.config.loader import load_scenario
+        from supercav_cli.config.scenario import CONTROLLERS
+        from supercav_cli.errors import ConfigError
+        from supercav_cli.fly import store
+        from supercav_cli.fly.study import load_plan, run_study, summary
+        from supercav_cli.io.files import check_output
+
+        sc, sc_path = load_scenario(scenario)
+        names = list(dict.fromkeys(controller or CONTROLLERS))
+        for name in names:
+            if name not in CONTROLLERS:
+                raise ConfigError(f"--controller: unknown controller '{name}' (allowed: "
+                                  f"{', '.join(CONTROLLERS)})")
+        n = sc.runs if runs is None else runs
+        if not 1 <= n <= 100000:
+            raise ConfigError(f"--runs: {n} is outside [1, 100000]")
+        if not 1 <= workers <= 64:
+            raise ConfigError(f"--workers: {workers} is outside [1, 64]")
+        out = Path(output) if output is not None else Path("outputs") / f"{Path(plan).stem}-fly.h5"
+        plan_obj = load_plan(plan)
+        check_output(out, overwrite)
+        scenario_yaml = yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False)
+        start = time_.perf_counter()
+        finished = []
+
+        def progress(k, result):
+            finished.append(k)
+            if not quiet and not json_out:
+                figures = ", ".join(f"{c} {r.end_value:.3g} {r.extra.get('end_unit', '')}"
+                                    f"{'' if r.success else ' MISSED'}"
+                                    for c, r in result.items())
+                typer.echo(f"[{len(finished)}/{n}] run {k}: {figures}", err=True)
+
+        results = run_study(plan, scenario_yaml, names, n, seed, workers, progress)
+        summaries = {c: summary(rs) for c, rs in results.items()}
+        wall = time_.perf_counter() - start
+        store.write_study(out, plan, plan_obj, scenario_yaml, seed, results, summaries,
+                          command_line(), overwrite)
+        if json_out:
+            typer.echo(json.dumps({"output": str(out), "plan": str(plan),
+                                   "scenario": str(sc_path), "runs": n, "seed": seed,
+                                   "wall_time_s": wall, "controllers": summaries}, indent=2))
+        elif not quiet:
+            typer.echo(f"{plan} flown {n} time{'s' if n != 1 else ''} in {sc_path.name} "
+                       f"({wall:.1f} s):")
+            for c, s_ in summaries.items():
+                typer.echo(f"  {c:<10s} success {s_['successes']}/{s_['runs']} "
+                           f"({100 * s_['success_rate']:.1f} %, 95 % interval "
+                           f"{100 * s_['wilson_low']:.1f}-{100 * s_['wilson_high']:.1f} %); "
+                           f"{s_['end_condition']} mean {s_['mean_miss']:.3g}, "
+                           f"95th percentile {s_['p95_miss']:.3g}, worst {s_['worst_miss']:.3g} "
+                           f"{s_['end_unit']} (allowed {s_['end_limit']:g}); worst clearance "
+                           f"{1000 * s_['worst_clearance']:.1f} mm")
+            typer.echo(f"wrote {out}")
+
+
 def main():
     """Console entry: SIGINT/SIGTERM end the run with a one-line message and 128 + signal."""
     from supercav_cli import interrupt

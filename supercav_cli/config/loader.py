@@ -760,3 +760,27 @@ def maneuver_config_from_yaml(text, source):
     lines = {}
     _record_lines(node, (), lines, source)
     return validate(maneuver_class(data, source, lines), data, source, lines)
+
+
+# ----------------------------------------------------------------------------- fly scenarios
+def load_scenario(path=None):
+    """A `supercav fly` scenario file (config/scenario.py), validated; default the shipped
+    scenarios/nominal.yaml. A name without a folder is looked up among the shipped
+    scenarios when no such file exists here (``--scenario dispersed.yaml``)."""
+    from supercav_cli.config.scenario import Scenario
+
+    path = shipped_if_missing(path or "nominal.yaml", "scenarios/")
+    data, lines = read_yaml(path)
+    return validate(Scenario, data, path, lines), path
+
+
+def scenario_from_yaml(text, source="scenario"):
+    """A Scenario from YAML text (as a fly file stores it, or as a worker receives it)."""
+    from supercav_cli.config.scenario import Scenario
+
+    try:
+        data = _compose_and_construct(text)[1]
+    except yaml.YAMLError:
+        raise ConfigError(f"{source}: stored scenario is not valid YAML") from None
+    return validate(Scenario, data, source, {})
+

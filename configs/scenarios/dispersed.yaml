@@ -1,0 +1,32 @@
+# supercav fly: a realistic dispersed world (docs/fly.md says where each number comes from).
+# Every run draws its own truth model, current, start and sensor biases from (seed, run).
+description: fins, drag, mass, CG, cavity pressure and thrust off by percent; a current; lag
+parameters:
+  fin_force_scale: {normal: 1.0, three_sigma: 0.15, truncate: 3.0}    # fin lift and drag
+  cavitator_drag_scale: {normal: 1.0, three_sigma: 0.05, truncate: 3.0}  # C_D0
+  mass_scale: {normal: 1.0, three_sigma: 0.02, truncate: 3.0}
+  inertia_scale: {normal: 1.0, three_sigma: 0.05, truncate: 3.0}
+  cg_shift: {normal: 0.0, three_sigma: 0.01, truncate: 3.0}           # m, aft
+  sigma_scale: {normal: 1.0, three_sigma: 0.03, truncate: 3.0}        # cavity pressure
+  thrust_efficiency: {normal: 1.0, three_sigma: 0.05, truncate: 3.0}
+current:
+  speed: {uniform: [0.0, 0.5]}          # m/s, horizontal
+  direction_deg: {uniform: [0.0, 360.0]}
+  vertical: {normal: 0.0, three_sigma: 0.05, truncate: 3.0}           # m/s
+  random_walk: 0.02                     # m/s per sqrt(s), each axis
+initial_errors: {position: 0.1, attitude_deg: 0.1, velocity: 0.1, rate: 0.01}   # 3 sigma
+actuators: {time_constant: 0.01, dead_time: 0.005, saturation: true}   # s; servo-like
+sensors:
+  rate_hz: 100.0
+  noise: {position: 0.02, attitude_deg: 0.02, velocity: 0.02, rate: 0.002}   # 1 sigma
+  bias: {position: 0.05, attitude_deg: 0.05, velocity: 0.02, rate: 0.001}    # 3 sigma
+lqr:
+  position: 0.5
+  attitude_deg: 1.0
+  velocity: 0.5
+  rate: 0.2
+  control_fraction: 0.25
+  final_factor: 10.0
+success: {position: 1.0, attitude_deg: 2.0}
+tolerance: 1.0e-7         # CVODES; the figures match 1e-9 to 0.01 mm here at 2/3 of the cost
+runs: 200

@@ -1,0 +1,143 @@
+"""The scenario of `supercav fly`: the world a stored plan is flown in (docs/fly.md).
+
+Every number of the truth model is either fixed (a bare number) or drawn once per run from a
+stated distribution:
+
+    mass_scale: 1.02                                   # fixed
+    mass_scale: {normal: 1.0, three_sigma: 0.03}       # mean 1, 3-sigma 0.03
+    mass_scale: {normal: 1.0, three_sigma: 0.03, truncate: 3.0}   # cut at +-3 sigma
+    mass_scale: {uniform: [0.97, 1.03]}
+
+Scales multiply the model config's value (1: the plan's own model); offsets add to it (0).
+"""
+
+from typing import ClassVar, Literal, Union
+
+from pydantic import model_validator
+
+from supercav_cli.config.schema import Count, FieldError, Finite, NonNegative, Range, Strict
+
+
+class Normal(Strict):
+    normal: Finite  # the mean
+    three_sigma: NonNegative
+    truncate: Range(0, 10) | None = None  # in sigmas; None: not truncated
+
+
+class Uniform(Strict):
+    uniform: tuple[Finite, Finite]  # [low, high]
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        lo, hi = self.uniform
+        if lo > hi:
+            raise FieldError(("uniform",), f"low {lo:g} is above high {hi:g} (allowed: "
+                                           f"[low, high] with low <= high)")
+        return self
+
+
+Draw = Union[Finite, Normal, Uniform]
+
+
+def mean(draw):
+    """The nominal value of a draw (the fixed value, the normal's mean, the uniform's
+    midpoint)."""
+    if isinstance(draw, Normal):
+        return draw.normal
+    if isinstance(draw, Uniform):
+        return 0.5 * sum(draw.uniform)
+    return float(draw)
+
+
+class TruthParameters(Strict):
+    """The truth model's numbers against the plan's model config."""
+
+    fin_force_scale: Draw = 1.0  # x every fin force coefficient (table or linear)
+    cavitator_drag_scale: Draw = 1.0  # x C_D0 of the cavitator
+    mass_scale: Draw = 1.0  # x the vehicle's mass
+    inertia_scale: Draw = 1.0  # x each principal moment of inertia
+    cg_shift: Draw = 0.0  # m, the CG moved aft (+) or forward (-) of the model config's
+    sigma_scale: Draw = 1.0  # x the cavitation number (the cavity pressure off)
+    thrust_efficiency: Draw = 1.0  # x the commanded thrust
+
+    NAMES: ClassVar[tuple] = ("fin_force_scale", "cavitator_drag_scale", "mass_scale", "inertia_scale",
+             "cg_shift", "sigma_scale", "thrust_efficiency")
+
+
+class Current(Strict):
+    """A uniform current of the water (inertial frame, z up), steady plus a random walk."""
+
+    speed: Draw = 0.0  # m/s, horizontal
+    direction_deg: Draw = 0.0  # the direction it flows to, from e1 towards e2
+    vertical: Draw = 0.0  # m/s, up
+    random_walk: Range(0, 10, lo_open=False) = 0.0  # m/s per sqrt(s), each axis
+
+
+class InitialErrors(Strict):
+    """3-sigma errors of the initial state, each axis drawn normally."""
+
+    position: Range(0, 100, lo_open=False) = 0.0  # m
+    attitude_deg: Range(0, 30, lo_open=False) = 0.0
+    velocity: Range(0, 20, lo_open=False) = 0.0  # m/s, body axes
+    rate: Range(0, 5, lo_open=False) = 0.0  # rad/s
+
+
+class Actuators(Strict):
+    """Between a command and the fin, cavitator and thrust: a first-order lag, a dead time,
+    and the model config's position and rate limits as hard saturation."""
+
+    time_constant: Range(0, 1, lo_open=False) = 0.0  # s; 0: the command is the position
+    dead_time: Range(0, 1, lo_open=False) = 0.0  # s, rounded up to controller samples
+    saturation: bool = True  # position limits (and rate limits, with a lag)
+
+
+class SensorErrors(Strict):
+    position: Range(0, 100, lo_open=False) = 0.0  # m
+    attitude_deg: Range(0, 30, lo_open=False) = 0.0
+    velocity: Range(0, 20, lo_open=False) = 0.0  # m/s
+    rate: Range(0, 5, lo_open=False) = 0.0  # rad/s
+
+
+class Sensors(Strict):
+    """The measured state: the true one plus white noise (1 sigma, every sample) and a bias
+    (3 sigma, drawn per run), read at the controller's rate."""
+
+    rate_hz: Range(1, 10000, lo_open=False) = 100.0
+    noise: SensorErrors = SensorErrors()
+    bias: SensorErrors = SensorErrors()
+
+
+class LqrWeights(Strict):
+    """Bryson's rule: the largest acceptable tracking error and control correction."""
+
+    position: Range(0, 1e3) = 0.5  # m
+    attitude_deg: Range(0, 90) = 1.0
+    velocity: Range(0, 100) = 0.5  # m/s
+    rate: Range(0, 100) = 0.2  # rad/s
+    control_fraction: Range(0, 10) = 0.25  # of each control's range
+    final_factor: Range(0, 1e6, lo_open=False) = 10.0  # x Q at the final time
+
+
+class Success(Strict):
+    """The end condition of a run, judged on its flight in the truth model (the intercept's
+    target sphere is the plan's own, track.target_radius)."""
+
+    position: Range(0, 1e3) = 1.0  # m: final depth (dive, climb) within this
+    attitude_deg: Range(0, 180) = 2.0  # final heading (turn) within this
+
+
+class Scenario(Strict):
+    description: str = ""
+    parameters: TruthParameters = TruthParameters()
+    current: Current = Current()
+    initial_errors: InitialErrors = InitialErrors()
+    actuators: Actuators = Actuators()
+    sensors: Sensors = Sensors()
+    lqr: LqrWeights = LqrWeights()
+    success: Success = Success()
+    tolerance: Range(0, 1e-3) = 1e-9  # CVODES, relative and absolute
+    runs: Count(ge=1, le=100000) = 1  # default of --runs
+
+
+CONTROLLERS = ("open-loop", "lqr")
+ControllerName = Literal["open-loop", "lqr"]

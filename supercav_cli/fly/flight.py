@@ -1,0 +1,292 @@
+"""The closed-loop flight of one controller in one sampled world (fly/world.py).
+
+The truth model is the plan's model built again from its parameters with the world's numbers
+(fin force coefficients, C_D0, mass, inertia, CG, sigma); the commanded thrust is scaled by the
+thrust efficiency. The water moves with a uniform current w (inertial): the state the truth
+model integrates carries the body velocity *relative to the water*, which obeys the model's
+own equations exactly (no added mass: m (v_rel' + omega x v_rel) = F(v_rel)), and the
+position moves with r' = R v_rel + w. A random-walk step of the current at a sample changes
+v_rel by -R^T dw (the vehicle's velocity over ground is continuous).
+
+Commands: the plan's controls as stored (piecewise linear or constant in time: the
+feedforward, played exactly as `verify` plays it) plus the controller's correction, computed
+at the controller's samples from the measured state and held (zero-order hold), delayed by
+the actuators' dead time. The actuators follow the command through a first-order lag, with
+the model config's position and rate limits as hard saturation (without a lag only the
+position limits).
+
+The flight is integrated by CVODES piece by piece between breakpoints (every plan point,
+every control knot, every sample), so that the controls are smooth inside each piece.
+"""
+
+from dataclasses import dataclass, replace
+
+import casadi as ca
+import numpy as np
+
+from supercav_cli import interrupt
+from supercav_cli.fly.errors import N_ERROR, compose
+from supercav_cli.model.params import FinTableParams
+from supercav_cli.model.states import STATE
+
+POS, VEL, ATT = STATE.slices("position", "velocity", "attitude")
+
+
+def truth_params(params, world_parameters):
+    """ModelParams with a world's truth-model numbers (config/scenario.TruthParameters)."""
+    p = world_parameters
+    veh, env = params.vehicle, params.environment
+    fc, k = veh.fin_coefficients, p["fin_force_scale"]
+    if isinstance(fc, FinTableParams):
+        fc = replace(fc, axial=fc.axial * k, side=fc.side * k, normal=fc.normal * k)
+    else:
+        fc = replace(fc, normal_slope=fc.normal_slope * k, axial=fc.axial * k)
+    veh = replace(veh, mass=veh.mass * p["mass_scale"],
+                  inertia=tuple(i * p["inertia_scale"] for i in veh.inertia),
+                  cg_from_nose=veh.cg_from_nose + p["cg_shift"], fin_coefficients=fc)
+    env = replace(env, cavitation_number=env.cavitation_number * p["sigma_scale"],
+                  cavitator_drag_coefficient=env.cavitator_drag_coefficient
+                  * p["cavitator_drag_scale"])
+    return replace(params, vehicle=veh, environment=env)
+
+
+class Plan:
+    """The stored plan a study flies: its trajectory, model, maneuver config and end
+    condition."""
+
+    def __init__(self, trajectory, cfg, mcfg, model):
+        from supercav_cli.families import family
+
+        self.trajectory, self.cfg, self.mcfg, self.model = trajectory, cfg, mcfg, model
+        self.t_final = float(trajectory.t_final)
+        self.family = family(mcfg.family)
+        self.value = mcfg.section_value()
+        self.y0 = np.asarray(trajectory.states[0], float)
+
+    def reference(self, t):
+        """(y_ref, u_ref) of the plan at time t."""
+        s = np.clip(t / self.t_final, 0.0, 1.0)
+        return (self.trajectory.states_at([s])[0], self.trajectory.controls_at([s])[0])
+
+    def schedule(self, rate_hz):
+        """What every flight at ``rate_hz`` reads of the plan, computed once: the sample
+        times, the plan's states and controls there, the breakpoints and the stored
+        controls at the ends of every piece."""
+        key = float(rate_hz)
+        if getattr(self, "_schedule", (None,))[0] != key:
+            h = 1.0 / rate_hz
+            n = max(1, int(np.ceil(self.t_final / h - 1e-9)))
+            samples = np.arange(n) * h
+            s = np.clip(samples / self.t_final, 0.0, 1.0)
+            times = breakpoints(self, samples)
+            ends = [self.feedforward(a, b) for a, b in zip(times[:-1], times[1:])]
+            self._schedule = (key, Schedule(h, samples, self.trajectory.states_at(s),
+                                            self.trajectory.controls_at(s), times,
+                                            np.array([e[0] for e in ends]),
+                                            np.array([e[1] for e in ends])))
+        return self._schedule[1]
+
+    def feedforward(self, a, b):
+        """The stored controls at the ends of a piece [a, b] that no control knot splits."""
+        tr = self.trajectory
+        if tr.control_layout == "linear":
+            ua, ub = tr.controls_at([a / self.t_final, b / self.t_final])
+            return ua, ub
+        u = tr.controls_at([0.5 * (a + b) / self.t_final])[0]
+        return u, u
+
+    def end_condition(self, state, tolerances):
+        return self.family.end_condition(self.mcfg, self.value, self.y0, state, self.t_final,
+                                         tolerances)
+
+
+@dataclass
+class Schedule:
+    h: float  # s, the controller's sample
+    samples: np.ndarray  # (K,) sample times
+    states: np.ndarray  # (K, 13) the plan at the samples
+    controls: np.ndarray  # (K, nu)
+    times: np.ndarray  # (N,) breakpoints
+    start: np.ndarray  # (N - 1, nu) the stored controls at each piece's start
+    end: np.ndarray  # (N - 1, nu) and end
+
+
+@dataclass
+class Flight:
+    time: np.ndarray  # (N,) breakpoints
+    states: np.ndarray  # (N, 13), the velocity over ground (as a plan's states)
+    relative: np.ndarray  # (N, 13), the velocity relative to the water (what the loads see)
+    commanded: np.ndarray  # (N, nu) the command at each breakpoint (piece start)
+    applied: np.ndarray  # (N, nu) the actuator positions the vehicle felt
+    corrections: np.ndarray  # (samples, nu) the controller's held corrections
+    finite: bool = True
+
+
+class TruthFlight:
+    """A truth model and its integrator, built once per world's parameters."""
+
+    def __init__(self, model, scenario, eta_index):
+        self.model, self.scenario = model, scenario
+        act = scenario.actuators
+        ny, nu = model.n_states, model.n_controls
+        self.lag = act.time_constant > 0
+        lo, hi = np.asarray(model.control_lower, float), np.asarray(model.control_upper, float)
+        rate = np.asarray(model.control_rate, float)
+        nz = ny + (nu if self.lag else 0)
+        z = ca.SX.sym("z", nz)
+        p = ca.SX.sym("p", 2 * nu + 5)
+        s = ca.SX.sym("s")
+        ua, ub, dt, w, eta = p[:nu], p[nu:2 * nu], p[2 * nu], p[2 * nu + 1:2 * nu + 4], \
+            p[2 * nu + 4]
+        cmd = ua + s * (ub - ua)
+        if act.saturation:
+            cmd = ca.fmin(ca.fmax(cmd, ca.DM(np.where(np.isfinite(lo), lo, -1e30))),
+                          ca.DM(np.where(np.isfinite(hi), hi, 1e30)))
+        y = z[:ny]
+        if self.lag:
+            u_act = z[ny:]
+            du = (cmd - u_act) / act.time_constant
+            if act.saturation:
+                r = ca.DM(np.where(np.isfinite(rate), rate, 1e30))
+                du = ca.fmin(ca.fmax(du, -r), r)
+            u_in = u_act
+        else:
+            u_in = cmd
+        scale = np.ones(nu)
+        gain = ca.SX(scale)
+        gain[eta_index] = eta
+        ydot = model.dynamics(y, u_in * gain)
+        ydot = ca.vertcat(ydot[:POS.start], ydot[POS] + w, ydot[POS.stop:])
+        rhs = ca.vertcat(ydot, du) if self.lag else ydot
+        tol = scenario.tolerance
+        self.integrator = ca.integrator(
+            "truth", "cvodes", {"x": z, "p": p, "t": s, "ode": dt * rhs}, 0.0, [1.0],
+            {"abstol": tol, "reltol": tol, "max_num_steps": 100000,
+             "disable_internal_warnings": True, "show_eval_warnings": False})
+        self.lower, self.upper, self.nu, self.ny = lo, hi, nu, ny
+        self.saturation = act.saturation
+
+    def saturate(self, u):
+        """The actuator position of a command without a lag."""
+        return np.clip(u, self.lower, self.upper) if self.saturation else np.asarray(u, float)
+
+    def step(self, z0, ua, ub, dt, current, eta):
+        p = np.concatenate([ua, ub, [dt], current, [eta]])
+        try:
+            out = np.array(self.integrator(x0=z0, p=p)["xf"].full()).ravel()
+        except RuntimeError:  # CVODES failed: the flight is lost from here on
+            interrupt.check()
+            return np.full_like(z0, np.nan)
+        interrupt.check()
+        return out
+
+
+def breakpoints(plan, samples):
+    """Every mesh node, control knot and controller sample in [0, T], sorted, merged: inside
+    the pieces between them the stored controls are one straight piece (or constant)."""
+    tr = plan.trajectory
+    t = np.concatenate([tr.nodes * plan.t_final, tr.control_time, samples,
+                        [0.0, plan.t_final]])
+    t = np.unique(np.clip(t, 0.0, plan.t_final))
+    keep = np.concatenate([[True], np.diff(t) > 1e-12 * max(1.0, plan.t_final)])
+    return t[keep]
+
+
+def rotation(q4):
+    """Body-to-inertial rotation of a quaternion (numbers; model/rotation.rotation_matrix)."""
+    q0, q = q4[0], np.asarray(q4[1:4], float)
+    skew = np.array([[0, -q[2], q[1]], [q[2], 0, -q[0]], [-q[1], q[0], 0]])
+    return (q0**2 - q @ q) * np.eye(3) + 2 * np.outer(q, q) + 2 * q0 * skew
+
+
+def _ground(z, current, ny):
+    """The plan-like state (velocity over ground) of a truth state (velocity rel. water)."""
+    y = np.array(z[:ny], float)
+    y[VEL] = y[VEL] + rotation(y[ATT]).T @ current
+    return y
+
+
+def _relative(y, current):
+    z = np.array(y, float)
+    z[VEL] = z[VEL] - rotation(z[ATT]).T @ current
+    return z
+
+
+def _product(a, b):
+    """Hamilton product of two quaternions (numbers; fly/errors.quaternion_product)."""
+    return np.concatenate([[a[0] * b[0] - a[1:] @ b[1:]],
+                           a[0] * b[1:] + b[0] * a[1:] + np.cross(a[1:], b[1:])])
+
+
+def error_of(y, y_ref):
+    """fly/errors.error in numbers, for one state (the controller's inner loop)."""
+    q_ref = np.asarray(y_ref[ATT], float)
+    dq = _product(np.concatenate([[q_ref[0]], -q_ref[1:]]), np.asarray(y[ATT], float))
+    d = np.asarray(y, float) - np.asarray(y_ref, float)
+    return np.concatenate([d[VEL], d[STATE.slices("rate")], d[POS],
+                           2 * (1.0 if dq[0] >= 0 else -1.0) * dq[1:]])
+
+
+_COMPOSE = None
+
+
+def compose_numeric(x, y_ref):
+    global _COMPOSE
+    if _COMPOSE is None:
+        xs, ys = ca.SX.sym("x", N_ERROR), ca.SX.sym("y", len(STATE))
+        _COMPOSE = ca.Function("compose", [xs, ys], [compose(xs, ys)])
+    return np.array(_COMPOSE(x, y_ref).full()).ravel()
+
+
+def fly(plan, truth, world, controller, scenario):
+    """The flight of ``controller`` (fly/study.py: correction(k, x_hat) -> du) in ``world``."""
+    sens = scenario.sensors
+    plan_at = plan.schedule(sens.rate_hz)
+    h, samples, times = plan_at.h, plan_at.samples, plan_at.times
+    n_samples = len(samples)
+    delay = int(np.ceil(scenario.actuators.dead_time * sens.rate_hz - 1e-9))
+    ny, nu = truth.ny, truth.nu
+    rng = np.random.default_rng(world.rng.integers(2**63))  # this flight's noise
+    current = np.array(world.current, float)
+    eta = world.parameters["thrust_efficiency"]
+    y0 = compose_numeric(world.initial_error, plan.y0)
+    z = _relative(y0, current)
+    u_start = plan_at.start[0]
+    if truth.lag:
+        z = np.concatenate([z, u_start])
+    states, relative = np.empty((len(times), ny)), np.empty((len(times), ny))
+    commanded, applied = np.empty((len(times), nu)), np.empty((len(times), nu))
+    corrections = np.zeros((n_samples, nu))
+    noise_scale = np.repeat([sens.noise.velocity, sens.noise.rate, sens.noise.position,
+                             np.radians(sens.noise.attitude_deg)], 3)
+    k = -1
+    for i, (a, b) in enumerate(zip(times[:-1], times[1:])):
+        sample = int(np.floor(a / h + 1e-9))
+        while k < sample:  # a new sample: the current's walk, then measure and command
+            k += 1
+            if k > 0 and world.current_walk > 0:
+                dw = world.current_walk * np.sqrt(h) * rng.standard_normal(3)
+                z[VEL] -= rotation(z[ATT]).T @ dw
+                current = current + dw
+            y_true = _ground(z, current, ny)
+            y_ref, u_ref = plan_at.states[k], plan_at.controls[k]
+            x = error_of(y_true, y_ref)
+            x_hat = x + world.sensor_bias + noise_scale * rng.standard_normal(N_ERROR)
+            actuators = z[ny:] if truth.lag else None
+            corrections[k] = controller.correction(k, x_hat, u_ref, actuators) \
+                if np.all(np.isfinite(x_hat)) else np.nan
+        du = corrections[k - delay] if k - delay >= 0 else np.zeros(nu)
+        ua, ub = plan_at.start[i] + du, plan_at.end[i] + du
+        states[i], relative[i] = _ground(z, current, ny), z[:ny]
+        commanded[i] = ua
+        applied[i] = z[ny:] if truth.lag else truth.saturate(ua)
+        z = truth.step(z, ua, ub, b - a, current, eta)
+        if not np.all(np.isfinite(z)):
+            for a_ in (states, relative, commanded, applied):
+                a_[i + 1:] = np.nan
+            return Flight(times, states, relative, commanded, applied, corrections,
+                          finite=False)
+    states[-1], relative[-1] = _ground(z, current, ny), z[:ny]
+    commanded[-1] = commanded[-2]
+    applied[-1] = z[ny:] if truth.lag else truth.saturate(ub)
+    return Flight(times, states, relative, commanded, applied, corrections)

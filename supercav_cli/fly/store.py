@@ -1,0 +1,92 @@
+"""The result file of `supercav fly` (layout: docs/hdf5.md, "fly files").
+
+    /                       kind = "fly", the plan's path, family and maneuver config, the
+                            scenario (YAML), seed, controllers, command line, provenance
+    /run                    the run index (dimension scale)
+    /time                   the flight's time points (dimension scale; the same in every run)
+    /parameters/NAME        (run) the drawn truth-model parameters, the current
+    /plan/states/NAME       (time) the plan at the flight's time points
+    /CONTROLLER/states/NAME (run, time) the flown states (velocity over ground)
+    /CONTROLLER/commanded/NAME, /CONTROLLER/applied/NAME  (run, time) the controls
+    /CONTROLLER/FIGURE      (run) end_value, success, min_clearance, peak_planing_force,
+                            saturation_time, sigma_out_of_band_time, finite
+    /CONTROLLER@...         the summary (success rate, Wilson interval, miss, clearance)
+
+xarray: ``xr.open_dataset(f, engine="h5netcdf", group="lqr/states")`` gives the flown states
+on (run, time).
+"""
+
+import json
+
+import numpy as np
+
+from supercav_cli.config.scenario import TruthParameters
+from supercav_cli.io import hdf5
+from supercav_cli.model.states import STATE, control_unit
+
+FIGURES = {
+    "end_value": ("the end condition's flown value (its unit: @end_unit)", None),
+    "success": ("1: the end condition met in the truth model", "1"),
+    "min_clearance": ("smallest transom clearance with the truth model's cavity (< 0: in "
+                      "the wall)", "m"),
+    "peak_planing_force": ("largest planing force on the afterbody", "N"),
+    "saturation_time": ("time a command spent beyond its actuator's position limits", "s"),
+    "sigma_out_of_band_time": ("time sigma spent outside [sigma_min, sigma_max]", "s"),
+    "finite": ("1: the flight stayed finite", "1"),
+}
+PARAMETER_UNITS = {"cg_shift": "m"}
+
+
+def write_study(path, plan_path, plan, scenario_yaml, seed, results, summaries, command_line,
+                overwrite=False):
+    """Write a finished study: ``results`` {controller: [RunResult by run]}."""
+    controllers = list(results)
+    first = results[controllers[0]]
+    n, time = len(first), first[0].time
+    with hdf5.atomic_h5(path, overwrite) as h5:
+        hdf5.write_root_attrs(h5, "fly", command_line, _dump(plan.cfg), "", True, extra={
+            "plan": str(plan_path), "family": plan.mcfg.family,
+            "maneuver_config": _dump(plan.mcfg), "scenario": scenario_yaml, "seed": int(seed),
+            "runs": n, "controllers": ", ".join(controllers), "summary": json.dumps(summaries)})
+        hdf5.index_scale(h5, "run", n, "run of the study (its world: seed, run)")
+        hdf5.time_scale(h5, time, long_name="time since the start of the maneuver")
+        par = h5.create_group("parameters")
+        hdf5.index_scale(par, "run", n, "run of the study")
+        for name in TruthParameters.NAMES:
+            hdf5._dataset(par, name, [r.parameters[name] for r in first],
+                          PARAMETER_UNITS.get(name, "1"), f"truth model: {name}", ("run",))
+        plan_group = h5.create_group("plan").create_group("states")
+        hdf5.time_scale(plan_group, time)
+        ref = plan.trajectory.states_at(np.asarray(time) / plan.t_final)
+        for i, name in enumerate(STATE.names):
+            hdf5._dataset(plan_group, name, ref[:, i], STATE.unit(name), f"planned {name}")
+        for controller, runs in results.items():
+            _write_controller(h5.create_group(controller), plan, runs, summaries[controller])
+
+
+def _write_controller(group, plan, runs, summary):
+    time, n = runs[0].time, len(runs)
+    for key, value in summary.items():
+        group.attrs[key] = value
+    for what, attr in (("states", "states"), ("commanded", "commanded"),
+                       ("applied", "applied")):
+        sub = group.create_group(what)
+        hdf5.index_scale(sub, "run", n, "run of the study")
+        hdf5.time_scale(sub, time)
+        names = STATE.names if what == "states" else plan.model.control_names
+        data = np.stack([getattr(r, attr) for r in runs])  # (run, time, k)
+        for i, name in enumerate(names):
+            unit = STATE.unit(name) if what == "states" else control_unit(name)
+            hdf5._dataset(sub, name, data[:, :, i], unit, f"{what} {name}", ("run", "time"))
+    hdf5.index_scale(group, "run", n, "run of the study")
+    for name, (long_name, unit) in FIGURES.items():
+        values = np.array([getattr(r, name) for r in runs], float)
+        hdf5._dataset(group, name, values, unit or runs[0].extra.get("end_unit", "1"),
+                      long_name, ("run",))
+    group.attrs["end_unit"] = runs[0].extra.get("end_unit", "")
+
+
+def _dump(config):
+    import yaml
+
+    return yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False, width=100)

@@ -1,0 +1,304 @@
+"""A dispersion study: many runs of several controllers, each run in its own sampled world.
+
+Every controller of a study flies the same worlds (fly/world.py: run k's world depends only on
+(seed, k)), so they compare run by run. A run is judged on its flight in the truth model:
+
+- success: the family's end condition (intercept: the flown end inside the plan's target
+  sphere; dive and climb: the final depth within scenario.success.position; turn: the final
+  heading within success.attitude_deg);
+- recorded beside it: the smallest transom clearance with the truth model's cavity (m, < 0:
+  the transom in the wall) and the largest planing force, the time a command spent beyond
+  its actuator's limits, the time sigma spent outside the environment's band.
+
+The summary per controller gives the success rate with its 95 % Wilson score interval.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from supercav_cli.config.scenario import CONTROLLERS
+from supercav_cli.fly import lqr
+from supercav_cli.fly.flight import Plan, TruthFlight, fly, truth_params
+from supercav_cli.fly.world import sample
+from supercav_cli.problem.acceptance import Tolerances
+
+WILSON_Z = 1.959963984540054  # the two-sided 95 % normal quantile
+
+
+def wilson_interval(successes, n, z=WILSON_Z):
+    """The Wilson score interval of a binomial proportion (Wilson 1927)."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def load_plan(path):
+    """The stored maneuver of a result file as a Plan (ConfigError for anything else)."""
+    from supercav_cli import results
+    from supercav_cli.config.physics import build_model
+    from supercav_cli.errors import ConfigError
+    from supercav_cli.io import hdf5
+
+    stored = results.load_stored_run(path)
+    if stored.kind in ("trim", "sweep"):
+        raise ConfigError(f"{path}: a {stored.kind} file (allowed: a single maneuver file, "
+                          f"e.g. written by supercav dive, turn, track or climb)")
+    model = build_model(stored.cfg)
+    try:
+        with hdf5.open_result(path) as h5:
+            trajectory = results.read_trajectory(h5, model)
+    except (KeyError, ValueError, OSError, RuntimeError) as exc:
+        raise ConfigError(f"{path}: damaged supercav result file "
+                          f"({' '.join(str(exc).split())[:200]})") from None
+    if not (np.all(np.isfinite(trajectory.states)) and np.all(np.isfinite(trajectory.controls))):
+        raise ConfigError(f"{path}: the stored plan holds NaN or Inf values (nothing to fly)")
+    return Plan(trajectory, stored.cfg, stored.maneuver_config, model)
+
+
+# ----------------------------------------------------------------------------- controllers
+class OpenLoop:
+    """The stored controls, nothing added."""
+
+    name = "open-loop"
+
+    def __init__(self, nu):
+        self.nu = nu
+
+    def correction(self, k, x_hat, u_ref, actuators):
+        return np.zeros(self.nu)
+
+
+class LqrTracker:
+    """c_k = -K_k (x_hat_k, a_k, c_k-1 .. c_k-d), the time-varying LQR about the plan
+    (fly/lqr.py). The actuator deviation a_k from the plan's controls (with a lag) is read
+    from the actuators' position sensors; the corrections still on their way through the
+    dead time are the controller's own. A correction that would take the command past its
+    actuator's position limits is cut at the limit (and remembered cut).
+
+    A minimum-time plan rides its actuators' limits (thrust at its maximum, rates at theirs),
+    which leaves a tracker no authority: with a 10 ms lag a correction that the rate limit
+    cuts makes the loop diverge. Plans meant to be tracked keep a margin (docs/fly.md)."""
+
+    name = "lqr"
+
+    def __init__(self, gains, nu, time_constant, delay, lower, upper):
+        self.gains, self.nu, self.delay = gains, nu, delay
+        self.lower, self.upper = np.asarray(lower, float), np.asarray(upper, float)
+        self.lagged = time_constant > 0
+        self.actuator = np.zeros(nu)
+        self.past = [np.zeros(nu) for _ in range(delay)]  # c_k-1 first
+
+    def correction(self, k, x_hat, u_ref, actuators):
+        if self.lagged:  # the actuators' position sensors
+            self.actuator = actuators - u_ref
+        parts = [x_hat] + ([self.actuator] if self.lagged else []) + self.past
+        c = -self.gains.at(k) @ np.concatenate(parts)
+        c = np.clip(u_ref + c, self.lower, self.upper) - u_ref
+        if self.delay:
+            self.past = [c] + self.past[:-1]
+        return c
+
+
+def tracker_gains(plan, scenario):
+    """The LQR gains of a plan under a scenario's weights and controller rate."""
+    w, model = scenario.lqr, plan.model
+    ranges = w.control_fraction * (np.asarray(model.control_upper, float)
+                                   - np.asarray(model.control_lower, float))
+    q, r = lqr.bryson((w.position, w.attitude_deg, w.velocity, w.rate), ranges)
+    return lqr.plan_gains(model.dynamics, plan.reference, plan.t_final, scenario.sensors.rate_hz,
+                          q, r, w.final_factor * q, scenario.actuators.time_constant,
+                          dead_samples(scenario))
+
+
+def dead_samples(scenario):
+    """The actuators' dead time in whole controller samples (rounded up)."""
+    return int(np.ceil(scenario.actuators.dead_time * scenario.sensors.rate_hz - 1e-9))
+
+
+def make_controller(name, plan, gains, scenario):
+    if name == "open-loop":
+        return OpenLoop(plan.model.n_controls)
+    if name == "lqr":
+        m = plan.model
+        return LqrTracker(gains, m.n_controls, scenario.actuators.time_constant, dead_samples(scenario),
+                          m.control_lower, m.control_upper)
+    raise ValueError(f"unknown controller {name!r} (allowed: {', '.join(CONTROLLERS)})")
+
+
+# ----------------------------------------------------------------------------- one run
+@dataclass
+class RunResult:
+    run: int
+    controller: str
+    parameters: dict
+    time: np.ndarray
+    states: np.ndarray
+    commanded: np.ndarray
+    applied: np.ndarray
+    end_name: str
+    end_value: float
+    end_limit: float
+    success: bool
+    min_clearance: float  # m
+    peak_planing_force: float  # N
+    saturation_time: float  # s
+    sigma_out_of_band_time: float  # s
+    finite: bool
+    extra: dict = field(default_factory=dict)
+
+
+def _durations(time):
+    """The length of time each breakpoint's piece lasts (the last point: 0)."""
+    return np.append(np.diff(time), 0.0)
+
+
+def judge(plan, truth_model, scenario, flight):
+    """The figures of one flight in the truth model (the module docstring)."""
+    m = truth_model
+    tol = Tolerances(position=scenario.success.position,
+                     attitude_deg=scenario.success.attitude_deg)
+    end = plan.end_condition(flight.states[-1], tol)
+    figures = {"end_name": end.name, "end_value": float(end.value),
+               "end_limit": float(end.limit), "finite": bool(flight.finite),
+               "extra": {"end_unit": end.unit}}
+    if not flight.finite:
+        return {**figures, "success": False, "min_clearance": math.nan,
+                "peak_planing_force": math.nan, "saturation_time": math.nan,
+                "sigma_out_of_band_time": math.nan}
+    # the truth model's contact and loads at the flown states relative to the water: the
+    # cavity moves with it (velocities only matter here, the current is uniform)
+    n = len(flight.time)
+    applied = flight.applied
+    res = m.breakdown.map(n)(y=flight.relative.T, u=applied.T)
+    h_p = np.array(res["h_p"].full()).ravel()
+    nc = len(m.component_names)
+    forces = np.array(res["forces"].full()).reshape(nc, n, 3)
+    planing = np.linalg.norm(forces[m.component_names.index("planing")], axis=1)
+    dt = _durations(flight.time)
+    lo, hi = np.asarray(m.control_lower, float), np.asarray(m.control_upper, float)
+    slack = 1e-6 * np.where(np.isfinite(hi - lo), hi - lo, 1.0)  # IPOPT's relaxed bounds
+    beyond = np.any((flight.commanded < lo - slack) | (flight.commanded > hi + slack), axis=1)
+    sigma_out = 0.0
+    if m.cavitation is not None:
+        sigma = np.array(res["sigma"].full()).ravel() * np.ones(n)
+        c = m.cavitation
+        sigma_out = float(np.sum(dt[(sigma < c.sigma_min) | (sigma > c.sigma_max)]))
+    return {**figures, "success": bool(end.ok), "min_clearance": float(-h_p.max()),
+            "peak_planing_force": float(planing.max()), "saturation_time": float(np.sum(dt[beyond])),
+            "sigma_out_of_band_time": sigma_out}
+
+
+class Study:
+    """A plan, a scenario and the controllers, set up once (per worker process): the LQR
+    gains once per plan; a truth model once per distinct set of truth parameters."""
+
+    def __init__(self, plan, scenario, controllers):
+        self.plan, self.scenario, self.names = plan, scenario, tuple(controllers)
+        self.gains = tracker_gains(plan, scenario) if "lqr" in self.names else None
+        self._truth = {}
+
+    def truth(self, world_parameters):
+        from supercav_cli.model.vehicle import VehicleModel
+
+        key = tuple(sorted(world_parameters.items()))
+        if key not in self._truth:
+            if len(self._truth) > 4:  # dispersed worlds rarely repeat: keep few
+                self._truth.clear()
+            model = VehicleModel(truth_params(self.plan.model.params, world_parameters))
+            self._truth[key] = TruthFlight(model, self.scenario,
+                                           model.control_index("thrust"))
+        return self._truth[key]
+
+    def run(self, seed, k):
+        """{controller: RunResult} of run k; the same world for every controller."""
+        out = {}
+        for name in self.names:
+            world = sample(self.scenario, seed, k)  # drawn afresh: the same noise for each
+            truth = self.truth(world.parameters)
+            controller = make_controller(name, self.plan, self.gains, self.scenario)
+            flight = fly(self.plan, truth, world, controller, self.scenario)
+            figures = judge(self.plan, truth.model, self.scenario, flight)
+            out[name] = RunResult(k, name, world.parameters, flight.time, flight.states,
+                                  flight.commanded, flight.applied, **figures)
+        return out
+
+
+def summary(results):
+    """The figures of one controller's runs (a list of RunResult)."""
+    n = len(results)
+    ok = sum(r.success for r in results)
+    miss = np.array([r.end_value for r in results], float)
+    clearance = np.array([r.min_clearance for r in results], float)
+    low, high = wilson_interval(ok, n)
+    finite_miss = miss[np.isfinite(miss)]
+    return {"runs": n, "successes": int(ok), "success_rate": ok / n if n else math.nan,
+            "wilson_low": low, "wilson_high": high,
+            "end_condition": results[0].end_name if results else "",
+            "end_limit": results[0].end_limit if results else math.nan,
+            "end_unit": results[0].extra.get("end_unit", "") if results else "",
+            "mean_miss": float(finite_miss.mean()) if finite_miss.size else math.nan,
+            "p95_miss": float(np.percentile(finite_miss, 95)) if finite_miss.size else math.nan,
+            "worst_miss": float(miss.max()) if np.all(np.isfinite(miss)) else math.inf,
+            "worst_clearance": float(np.nanmin(clearance)) if np.any(np.isfinite(clearance))
+            else math.nan,
+            "lost_flights": int(sum(not r.finite for r in results)),
+            "saturation_time_max": float(max((r.saturation_time for r in results), default=0.0))}
+
+
+# ----------------------------------------------------------------------------- the study
+_WORKER = {}  # per process: the Study of (plan path, scenario YAML, controllers)
+
+
+def _study(plan_path, scenario_yaml, controllers):
+    from supercav_cli.config.loader import scenario_from_yaml
+
+    key = (str(plan_path), scenario_yaml, tuple(controllers))
+    if _WORKER.get("key") != key:
+        _WORKER["key"] = key
+        _WORKER["study"] = Study(load_plan(plan_path), scenario_from_yaml(scenario_yaml),
+                                 controllers)
+    return _WORKER["study"]
+
+
+def fly_runs(plan_path, scenario_yaml, controllers, seed, runs):
+    """[{controller: RunResult}] of the given runs (a worker's task; the Study is built once
+    per process)."""
+    study = _study(plan_path, scenario_yaml, controllers)
+    return [study.run(seed, k) for k in runs]
+
+
+def run_study(plan_path, scenario_yaml, controllers, runs, seed=0, workers=1, on_run=None):
+    """{controller: [RunResult by run]} of runs 0 .. runs-1, on ``workers`` processes.
+    ``on_run(k, {controller: RunResult})`` hears each finished run (in any order)."""
+    from supercav_cli.sweep.runner import new_pool, terminate_pool
+
+    done = {}
+    if workers <= 1 or runs < 2:
+        for k in range(runs):
+            done[k] = fly_runs(plan_path, scenario_yaml, controllers, seed, [k])[0]
+            if on_run:
+                on_run(k, done[k])
+    else:
+        chunks = [list(range(i, runs, workers * 4)) for i in range(workers * 4)]
+        chunks = [c for c in chunks if c]
+        pool = new_pool(min(workers, len(chunks)))
+        try:
+            from concurrent.futures import as_completed
+
+            futures = {pool.submit(fly_runs, str(plan_path), scenario_yaml, controllers, seed,
+                                   chunk): chunk for chunk in chunks}
+            for future in as_completed(futures):
+                for k, result in zip(futures[future], future.result()):
+                    done[k] = result
+                    if on_run:
+                        on_run(k, result)
+        except BaseException:
+            terminate_pool(pool)
+            raise
+        pool.shutdown(wait=True)
+    return {name: [done[k][name] for k in range(runs)] for name in controllers}
