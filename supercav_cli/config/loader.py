@@ -271,6 +271,7 @@ def _data_loc(data, loc):
             out.append(part)
             node = node[part]
         elif (i == len(loc) - 1 and isinstance(part, (str, int)) and "[" not in str(part)
+              and " " not in str(part)  # a union member's tag (config/scenario.Draw)
               and str(part) not in _TYPE_TAGS and isinstance(node, (dict, list))):
             out.append(part)  # a missing field (or tuple item) or an unknown key
             node = None

@@ -11,9 +11,9 @@ stated distribution:
 Scales multiply the model config's value (1: the plan's own model); offsets add to it (0).
 """
 
-from typing import ClassVar, Literal, Union
+from typing import Annotated, ClassVar, Literal, Union
 
-from pydantic import model_validator
+from pydantic import Discriminator, Tag, model_validator
 
 from supercav_cli.config.schema import Count, FieldError, Finite, NonNegative, Range, Strict
 
@@ -36,7 +36,17 @@ class Uniform(Strict):
         return self
 
 
-Draw = Union[Finite, Normal, Uniform]
+def _kind(value):
+    """Which form of a draw a value is: a mapping names its distribution by its key (the
+    tags are no keys of the data, so that an error names the field's own path)."""
+    if isinstance(value, dict):
+        return "uniform draw" if "uniform" in value else "normal draw"
+    return {Normal: "normal draw", Uniform: "uniform draw"}.get(type(value), "fixed value")
+
+
+Draw = Annotated[Union[Annotated[Finite, Tag("fixed value")],
+                       Annotated[Normal, Tag("normal draw")],
+                       Annotated[Uniform, Tag("uniform draw")]], Discriminator(_kind)]
 
 
 def mean(draw):

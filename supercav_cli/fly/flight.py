@@ -5,7 +5,10 @@ The truth model is the plan's model built again from its parameters with the wor
 thrust efficiency. The water moves with a uniform current w (inertial): the state the truth
 model integrates carries the body velocity *relative to the water*, which obeys the model's
 own equations exactly (no added mass: m (v_rel' + omega x v_rel) = F(v_rel)), and the
-position moves with r' = R v_rel + w. A random-walk step of the current at a sample changes
+position moves with r' = R v_rel + w. Before t = 0 the vehicle cruised in the current, so its
+initial state (the plan's, plus the world's initial error) holds relative to the water: in a
+steady current the flight relative to the water is the still-water one, and over ground every
+position is moved by w t (the hand derivation of tests/fly). A random-walk step of the current at a sample changes
 v_rel by -R^T dw (the vehicle's velocity over ground is continuous).
 
 Commands: the plan's controls as stored (piecewise linear or constant in time: the
@@ -206,12 +209,6 @@ def _ground(z, current, ny):
     return y
 
 
-def _relative(y, current):
-    z = np.array(y, float)
-    z[VEL] = z[VEL] - rotation(z[ATT]).T @ current
-    return z
-
-
 def _product(a, b):
     """Hamilton product of two quaternions (numbers; fly/errors.quaternion_product)."""
     return np.concatenate([[a[0] * b[0] - a[1:] @ b[1:]],
@@ -249,8 +246,8 @@ def fly(plan, truth, world, controller, scenario):
     rng = np.random.default_rng(world.rng.integers(2**63))  # this flight's noise
     current = np.array(world.current, float)
     eta = world.parameters["thrust_efficiency"]
-    y0 = compose_numeric(world.initial_error, plan.y0)
-    z = _relative(y0, current)
+    # before t = 0 the vehicle cruised in the current: its trim holds relative to the water
+    z = compose_numeric(world.initial_error, plan.y0)
     u_start = plan_at.start[0]
     if truth.lag:
         z = np.concatenate([z, u_start])

@@ -1,0 +1,164 @@
+"""Flights of a small stored dive through `supercav fly`'s library and its command line:
+the nominal world reproduces the plan's own flight check, a known current moves the open-loop
+flight by exactly what the hand derivation says (and the LQR tracker cuts the miss), the runs
+do not depend on the number of workers, bad scenarios are refused in one line."""
+
+import h5py
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from supercav_cli.cli import app
+from supercav_cli.config.loader import load_scenario
+from supercav_cli.config.scenario import Scenario
+from supercav_cli.fly.study import Study, load_plan
+from supercav_cli.model.states import STATE
+from supercav_cli.results import verify_file
+from supercav_cli.solve.verify import compare
+
+from helpers.cli import maneuver_file
+
+Z = STATE.index("z")
+
+
+@pytest.fixture(scope="module")
+def plan_file(tmp_path_factory):
+    d = tmp_path_factory.mktemp("plan")
+    m = maneuver_file(d, "m.yaml", **{"grid.intervals": 8, "continuation.intervals": 10,
+                                      "compiled_code.enabled": False})
+    res = CliRunner().invoke(app, ["dive", "--depth", "3", "-m", str(m), "-o",
+                                   str(d / "dive.h5"), "-q"])
+    assert res.exit_code == 0, res.output
+    return d / "dive.h5"
+
+
+@pytest.fixture(scope="module")
+def plan(plan_file):
+    return load_plan(plan_file)
+
+
+def scenario(**sections):
+    base = load_scenario("nominal.yaml")[0].model_dump()
+    for key, value in sections.items():
+        if isinstance(value, dict):
+            base[key].update(value)
+        else:
+            base[key] = value
+    return Scenario.model_validate(base)
+
+
+def at_nodes(run, plan):
+    """The flown states at the plan's mesh nodes (breakpoints of every flight)."""
+    t = plan.trajectory.nodes * plan.t_final
+    idx = [int(np.argmin(np.abs(run.time - x))) for x in t]
+    assert np.allclose(run.time[idx], t, atol=1e-9)
+    return run.states[idx]
+
+
+def test_nominal_world_reproduces_the_plans_flight_check(plan_file, plan):
+    check = verify_file(plan_file)
+    tol = plan.mcfg.verification.tolerances()
+    r = Study(plan, scenario(), ["open-loop", "lqr"]).run(0, 0)
+    # the flight is sampled at the breakpoints: mesh nodes, knots and controller samples; the
+    # plan's interior collocation points are not among them, so compare at the nodes
+    nodes = np.isin(np.round(plan.trajectory.time, 12),
+                    np.round(plan.trajectory.nodes * plan.t_final, 12))
+    plan_nodes = plan.trajectory.states[nodes]
+    verified = compare(plan_nodes, check.states[nodes])
+    for name in ("open-loop", "lqr"):
+        flown = compare(plan_nodes, at_nodes(r[name], plan))
+        assert r[name].success and r[name].finite
+        for attr in ("max_position_error", "max_velocity_error", "max_rate_error",
+                     "max_attitude_error_deg"):
+            value, own = getattr(flown, attr), getattr(verified, attr)
+            if name == "open-loop":  # the same flight, integrated in other pieces
+                assert value == pytest.approx(own, rel=1e-3, abs=1e-7), (attr, value, own)
+            else:  # the tracker may only make it better, and stays within the tolerances
+                assert value <= max(own, 1e-7) * 1.5 + 1e-6, (attr, value, own)
+        assert flown.max_position_error <= tol.position
+    assert r["open-loop"].end_value == pytest.approx(check.end.value, abs=1e-6)
+    assert r["open-loop"].saturation_time == 0.0  # the plan keeps its limits
+
+
+@pytest.mark.parametrize("current", [{"vertical": 0.2}, {"speed": 0.3, "direction_deg": 30.0}])
+def test_a_steady_current_moves_the_open_loop_flight_by_w_times_t(plan, current):
+    """Hand derivation (fly/flight.py): relative to the water the flight is the still-water
+    one, so over ground every position moves by w t: the final depth by -w_z T, the final
+    horizontal position by (w_x, w_y) T."""
+    still = Study(plan, scenario(), ["open-loop"]).run(0, 0)["open-loop"]
+    moved = Study(plan, scenario(current=current), ["open-loop"]).run(0, 0)["open-loop"]
+    speed, direction = current.get("speed", 0.0), np.radians(current.get("direction_deg", 0.0))
+    w = np.array([speed * np.cos(direction), speed * np.sin(direction),
+                  current.get("vertical", 0.0)])
+    t = moved.time[:, None]
+    assert np.allclose(moved.states[:, 6:9], still.states[:, 6:9] + w * t, atol=1e-6)
+    # the attitude and the velocity over ground are the still-water ones (v_rel + R^T w)
+    assert np.allclose(moved.states[:, 9:], still.states[:, 9:], atol=1e-9)
+    assert moved.states[-1, Z] - still.states[-1, Z] == pytest.approx(
+        w[2] * plan.t_final, abs=1e-6)
+    if current.get("vertical"):
+        tracked = Study(plan, scenario(current=current), ["lqr"]).run(0, 0)["lqr"]
+        assert tracked.end_value < 0.75 * moved.end_value  # the tracker cuts the miss (by ~half)
+
+
+def test_the_success_rule_is_the_end_condition_at_its_boundary(plan):
+    """A vertical current chosen to end the dive exactly 0.9 m off (the still-water flight's
+    own final error e and w_z T add: |e - w_z T| = 0.9) passes a rule of 0.901 m and fails
+    one of 0.899 m: the rule is the family's end condition on the truth-model flight."""
+    still = Study(plan, scenario(), ["open-loop"]).run(0, 0)["open-loop"]
+    signed = plan.y0[Z] - still.states[-1, Z] - plan.value  # the dive's signed depth error
+    w = (signed - 0.9) / plan.t_final
+    for limit, ok in ((0.901, True), (0.899, False)):
+        r = Study(plan, scenario(current={"vertical": w}, success={"position": limit}),
+                  ["open-loop"]).run(0, 0)["open-loop"]
+        assert r.end_value == pytest.approx(0.9, abs=1e-5)
+        assert r.success is ok, (limit, r.end_value)
+
+
+def test_same_seed_same_runs_with_one_and_two_workers(plan_file, tmp_path):
+    def fly(workers, name):
+        res = CliRunner().invoke(app, ["fly", str(plan_file), "-s", "dispersed.yaml", "--runs",
+                                       "3", "--seed", "7", "--workers", str(workers), "-o",
+                                       str(tmp_path / name), "-q"])
+        assert res.exit_code == 0, res.output
+        return tmp_path / name
+
+    one, two = fly(1, "one.h5"), fly(2, "two.h5")
+    with h5py.File(one) as a, h5py.File(two) as b:
+        for group in ("open-loop/states", "lqr/states", "parameters", "lqr"):
+            for name, ds in a[group].items():
+                if isinstance(ds, h5py.Dataset):
+                    assert np.array_equal(ds[()], b[group][name][()], equal_nan=True), name
+        assert a["lqr/success"].shape == (3,) and a["lqr/states/z"].shape[0] == 3
+        assert a.attrs["kind"] == "fly"
+
+
+@pytest.mark.parametrize("text,needles", [
+    ("parameters:\n  mass_scale: {normal: 1.0, three_sigma: -0.1}\n",
+     ["bad.yaml:2", "parameters.mass_scale.three_sigma"]),
+    ("sensors:\n  rate_hz: 0.5\n", ["bad.yaml:2", "sensors.rate_hz"]),
+    ("current:\n  speed: {uniform: [2.0, 1.0]}\n",
+     ["bad.yaml:2", "current.speed.uniform: low 2 is above high 1"]),
+    ("actuators:\n  lag: 0.1\n", ["bad.yaml:2", "lag"]),
+])
+def test_bad_scenarios_are_refused_in_one_line(plan_file, tmp_path, text, needles):
+    (tmp_path / "bad.yaml").write_text(text)
+    res = CliRunner().invoke(app, ["fly", str(plan_file), "-s", str(tmp_path / "bad.yaml"),
+                                   "-o", str(tmp_path / "out.h5")])
+    assert res.exit_code == 2, res.output
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("supercav: error: "), res.stderr
+    for needle in needles:
+        assert needle in lines[0], (needle, lines[0])
+    assert not (tmp_path / "out.h5").exists()
+
+
+def test_fly_refuses_a_trim_file_and_an_existing_output(plan_file, tmp_path):
+    res = CliRunner().invoke(app, ["trim", "-o", str(tmp_path / "t.h5"), "-q"])
+    assert res.exit_code == 0
+    res = CliRunner().invoke(app, ["fly", str(tmp_path / "t.h5"), "-o", str(tmp_path / "o.h5")])
+    assert res.exit_code == 2 and "a trim file" in res.stderr, res.stderr
+    (tmp_path / "o.h5").write_text("keep")
+    res = CliRunner().invoke(app, ["fly", str(plan_file), "-o", str(tmp_path / "o.h5")])
+    assert res.exit_code == 4 and "file exists" in res.stderr, res.stderr
+    assert (tmp_path / "o.h5").read_text() == "keep"
