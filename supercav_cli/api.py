@@ -14,7 +14,7 @@ import numpy as np
 from supercav_cli.config.errors import ConfigError
 from supercav_cli.config.loader import (load_maneuver_config, load_model_config, located,
                                         maneuver_class, package_config, set_dotted, validate)
-from supercav_cli.config.physics import build_model
+from supercav_cli.config.physics import build_model, flight_path_check
 from supercav_cli.families import family as family_of
 from supercav_cli.problem import maneuvers
 from supercav_cli.problem.errors import ProblemError
@@ -531,6 +531,10 @@ class FamilySolver:
         if self.maneuver.set_stage is not None:
             self.maneuver.set_stage(final)
 
+    def path_check(self):
+        """The path constraints a flight of this maneuver must keep (PathLimits)."""
+        return flight_path_check(self.model, self.mcfg)
+
     def end_condition(self, value):
         fam, mcfg, y0 = self.family, self.mcfg, self.trim.state
         tol = tolerances(mcfg)
@@ -552,7 +556,7 @@ class FamilySolver:
                                f"{solver.mesh.n} intervals"))
         if not solution.success:
             check = flight_check(solution.trajectory, self.simulator, tolerances(self.mcfg),
-                                 self.end_condition(value))
+                                 self.end_condition(value), self.path_check())
             return solution, solver, check, [RefinementStep(
                 solution.mesh, len(solution.time), iterations, spent, float("nan"), check,
                 success=False)]
@@ -568,7 +572,8 @@ class FamilySolver:
 
         solution, check, steps = refine_until_verified(
             solution, solve_on, self.simulator, refinement_settings(self.mcfg),
-            tolerances(self.mcfg), self.end_condition(value), iterations, spent)
+            tolerances(self.mcfg), self.end_condition(value), iterations, spent,
+            path=self.path_check())
         self.next_mesh = solution.mesh
         final = self._final_solver
         if not (np.array_equal(final.mesh.nodes, solution.mesh.nodes)
@@ -653,7 +658,7 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
         else:
             solver, steps = family.step_solver, []
             check = flight_check(sol.trajectory, family.simulator, tolerances(family.mcfg),
-                                 family.end_condition(value))
+                                 family.end_condition(value), family.path_check())
             label = (cont.transcription or family.mcfg.transcription).label()
         marched = par if primary or previous is not None else fam.primary
         run = ManeuverRun(mcfg.family, par.name, par.unit, target, reached, sol, stages,
@@ -666,7 +671,8 @@ def run_family(cfg, model, mcfg, source, values, on_stage=None, trim_result=None
         if step_solution is not sol and step_solution.success:
             run.step_solution, run.step_solver = step_solution, family.step_solver
             run.step_check = flight_check(step_solution.trajectory, family.simulator,
-                                          tolerances(family.mcfg), family.end_condition(value))
+                                          tolerances(family.mcfg), family.end_condition(value),
+                                          family.path_check())
         if not run.converged:
             run.extra["diagnostics"] = diagnose_run(solver, sol, check, family.mcfg)
             if not keep_going:

@@ -750,6 +750,10 @@ def verify(
                            f" (tolerance {getattr(t, key):g})")
             if check.end is not None:
                 typer.echo(f"  {check.end.text()}")
+            for p in check.path:
+                bound = "at most" if p.upper else "at least"
+                typer.echo(f"  flown {p.name} {p.value:.4g} {p.unit} ({bound} {p.limit:.4g}): "
+                           f"{'kept' if p.ok else 'BROKEN'}")
             typer.echo(f"  |q| drift of the plan {check.quaternion_norm_drift:10.3g}")
             typer.echo("verified: the plan flies" if check.verified else
                        f"NOT VERIFIED: {'; '.join(check.failures())}")
@@ -768,9 +772,9 @@ def fly(
                                            "sensors, LQR weights (a shipped name such as "
                                            "dispersed.yaml works from any folder). Default: "
                                            "the shipped configs/scenarios/nominal.yaml."),
-    controller: Optional[List[str]] = typer.Option(None, "--controller", help="open-loop or "
-                                                   "lqr; repeat for several (they fly the same "
-                                                   "worlds). Default: both."),
+    controller: Optional[List[str]] = typer.Option(None, "--controller", help="open-loop, lqr "
+                                                   "or replan; repeat for several (they fly the "
+                                                   "same worlds). Default: open-loop and lqr."),
     runs: Optional[int] = typer.Option(None, "--runs", help="Number of runs. Default: the "
                                        "scenario's runs."),
     seed: int = typer.Option(0, "--seed", help="Run k's world depends only on (seed, k)."),
@@ -800,7 +804,7 @@ def fly(
         from supercav_cli.io.files import check_output
 
         sc, sc_path = load_scenario(scenario)
-        names = list(dict.fromkeys(controller or CONTROLLERS))
+        names = list(dict.fromkeys(controller or ("open-loop", "lqr")))
         for name in names:
             if name not in CONTROLLERS:
                 raise ConfigError(f"--controller: unknown controller '{name}' (allowed: "
@@ -845,6 +849,13 @@ def fly(
                            f"95th percentile {s_['p95_miss']:.3g}, worst {s_['worst_miss']:.3g} "
                            f"{s_['end_unit']} (allowed {s_['end_limit']:g}); worst clearance "
                            f"{1000 * s_['worst_clearance']:.1f} mm")
+                if "replan_rate_hz" in s_:
+                    typer.echo(f"  {'':<10s} re-planning {s_['replan_rate_hz']:.2f} Hz achieved, "
+                               f"{s_['replan_solves']} solves (median "
+                               f"{1000 * s_['solve_time_median']:.0f} ms, 95th percentile "
+                               f"{1000 * s_['solve_time_p95']:.0f} ms), late "
+                               f"{100 * s_['late_share']:.0f} %, failed "
+                               f"{100 * s_['failed_share']:.0f} %")
             typer.echo(f"wrote {out}")
 
 

@@ -13,7 +13,7 @@ import yaml
 from supercav_cli.config.errors import ConfigError
 from supercav_cli.config.loader import dump_config, maneuver_config_from_yaml, \
     model_config_from_yaml
-from supercav_cli.config.physics import build_model
+from supercav_cli.config.physics import build_model, flight_path_check
 from supercav_cli.families import FAMILIES
 from supercav_cli.families import family as family_of
 from supercav_cli.io import hdf5
@@ -163,13 +163,16 @@ def maneuver_attrs(run):
 
 def flight_attrs(check):
     """The flight check as flat HDF5 attributes."""
-    attrs = {k: v for k, v in check.as_dict().items() if not isinstance(v, dict)}
+    attrs = {k: v for k, v in check.as_dict().items() if not isinstance(v, (dict, list))}
     for key, value in check.tolerances.__dict__.items():
         attrs[f"tolerance_{key}"] = float(value)
     if check.end is not None:
         attrs.update({"end_condition": check.end.name, "end_condition_value": check.end.value,
                       "end_condition_limit": check.end.limit,
                       "end_condition_unit": check.end.unit, "end_condition_ok": check.end.ok})
+    for p in check.path:  # the path constraints on the flight, one attribute set each
+        key = f"path_{p.key}"
+        attrs.update({f"{key}_value": p.value, f"{key}_limit": p.limit, f"{key}_ok": p.ok})
     attrs["failures"] = "\n".join(check.failures())
     return attrs
 
@@ -373,7 +376,8 @@ def _verify_file(path, tol):
         fam, value, y0 = family_of(mcfg.family), mcfg.section_value(), traj.states[0]
         end = lambda state, t_final: fam.end_condition(  # noqa: E731
             mcfg, value, y0, state, t_final, tol_)
-    return flight_check(traj, simulator_for(model, traj, tol), tol_, end)
+    path = flight_path_check(model, mcfg) if mcfg is not None else None
+    return flight_check(traj, simulator_for(model, traj, tol), tol_, end, path)
 
 
 def simulator_for(model, trajectory, tol=1e-9):

@@ -28,5 +28,7 @@ lqr:
   control_fraction: 0.25
   final_factor: 10.0
 success: {position: 1.0, attitude_deg: 2.0}
-tolerance: 1.0e-7         # CVODES; the figures match 1e-9 to 0.01 mm here at 2/3 of the cost
+# the truth model integrated by Runge-Kutta with 1 ms substeps (CVODES at 1e-9 agrees to
+# ~1e-6 m, tests/fly; at a small fraction of the cost per run)
+integration: {method: rk4, step: 1.0e-3}
 runs: 200

@@ -15,4 +15,5 @@ lqr:                     # Bryson's rule: the largest acceptable error and corre
   control_fraction: 0.25 # of each control's range
   final_factor: 10.0
 success: {position: 1.0, attitude_deg: 2.0}   # dive/climb final depth (m), turn heading (deg)
+integration: {method: cvodes, tolerance: 1.0e-9}   # as verify flies a plan
 runs: 1

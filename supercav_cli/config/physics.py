@@ -83,3 +83,14 @@ def largest_covering_sigma(vehicle, environment):
         mid = math.sqrt(lo * hi)
         lo, hi = (mid, hi) if covers(mid) else (lo, mid)
     return lo
+
+
+def flight_path_check(model, mcfg):
+    """What the flight check asks of a flight's path (solve/verify.PathLimits): the no-contact
+    constraint as the maneuver asks for it, the model's sigma band and submergence."""
+    from supercav_cli.solve.verify import PathLimits
+
+    nc = mcfg.no_contact
+    limits = PathLimits(nc.kind if nc.enabled else None)
+    return lambda trajectory, flown: limits.checks(model, trajectory, flown)
+

@@ -128,12 +128,37 @@ class LqrWeights(Strict):
     final_factor: Range(0, 1e6, lo_open=False) = 10.0  # x Q at the final time
 
 
+class Replanning(Strict):
+    """The ``replan`` controller: the maneuver solved again from the measured state at
+    ``rate_hz`` (shrinking horizon, the same end condition), on ``intervals`` intervals of the
+    plan's scheme, the LQR tracking the newest plan in between. A new plan is used only once
+    its measured solve time (or ``latency``, whichever is longer) has passed in simulated
+    time; a failed or late solve keeps the previous plan."""
+
+    rate_hz: Range(0, 1000) = 10.0
+    intervals: Count(ge=3, le=400) = 20
+    latency: Range(0, 10, lo_open=False) = 0.0  # s
+    max_iter: Count(ge=1, le=1000) = 30
+    tolerance: Range(0, 1e-2) = 1e-6  # IPOPT's tol for a re-plan (the plan's own: 1e-8)
+    stop_before_end: Range(0, 100, lo_open=False) = 0.3  # s: no re-plan this close to the end
+
+
 class Success(Strict):
     """The end condition of a run, judged on its flight in the truth model (the intercept's
     target sphere is the plan's own, track.target_radius)."""
 
     position: Range(0, 1e3) = 1.0  # m: final depth (dive, climb) within this
     attitude_deg: Range(0, 180) = 2.0  # final heading (turn) within this
+
+
+class Integration(Strict):
+    """How the truth model is integrated between breakpoints: CVODES (adaptive BDF, as
+    `verify` flies a plan) or the classical Runge-Kutta method with fixed substeps (far
+    cheaper per run; tests/fly compares the two)."""
+
+    method: Literal["cvodes", "rk4"] = "cvodes"
+    tolerance: Range(0, 1e-3) = 1e-9  # cvodes: relative and absolute
+    step: Range(0, 0.1) = 1e-3  # rk4: the longest substep, s
 
 
 class Scenario(Strict):
@@ -144,10 +169,10 @@ class Scenario(Strict):
     actuators: Actuators = Actuators()
     sensors: Sensors = Sensors()
     lqr: LqrWeights = LqrWeights()
+    replan: Replanning = Replanning()
     success: Success = Success()
-    tolerance: Range(0, 1e-3) = 1e-9  # CVODES, relative and absolute
+    integration: Integration = Integration()
     runs: Count(ge=1, le=100000) = 1  # default of --runs
 
 
-CONTROLLERS = ("open-loop", "lqr")
-ControllerName = Literal["open-loop", "lqr"]
+CONTROLLERS = ("open-loop", "lqr", "replan")

@@ -87,6 +87,11 @@ class Family:
         ``y0``, for the family parameter ``value``."""
         raise NotImplementedError
 
+    def shift_parameters(self, parameters, elapsed):
+        """The maneuver problem's parameters p for a start ``elapsed`` seconds later (a
+        re-plan from the middle of a maneuver, solve/replan.py): by default they stay."""
+        return parameters
+
     def check(self, mcfg, cfg, where):
         """Checks of a maneuver config against the model config that its schema cannot make
         alone (ConfigError naming where the value was set: ``where(dotted key)`` gives the

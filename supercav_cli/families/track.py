@@ -139,6 +139,12 @@ class Track(Family):
         man.set_stage = set_stage
         return man
 
+    def shift_parameters(self, parameters, elapsed):
+        """The target has run on: its start moves by its velocity times the time elapsed."""
+        p = np.array(parameters, float)
+        p[0:3] = p[0:3] + p[3:6] * elapsed
+        return p
+
     def diagnostic_labels(self, mcfg):
         radius = mcfg.track.target_radius
         planned = radius - mcfg.track.plan_margin

@@ -161,11 +161,27 @@ class TruthFlight:
         ydot = model.dynamics(y, u_in * gain)
         ydot = ca.vertcat(ydot[:POS.start], ydot[POS] + w, ydot[POS.stop:])
         rhs = ca.vertcat(ydot, du) if self.lag else ydot
-        tol = scenario.tolerance
-        self.integrator = ca.integrator(
-            "truth", "cvodes", {"x": z, "p": p, "t": s, "ode": dt * rhs}, 0.0, [1.0],
-            {"abstol": tol, "reltol": tol, "max_num_steps": 100000,
-             "disable_internal_warnings": True, "show_eval_warnings": False})
+        integ = scenario.integration
+        if integ.method == "cvodes":
+            tol = integ.tolerance
+            self.integrator = ca.integrator(
+                "truth", "cvodes", {"x": z, "p": p, "t": s, "ode": dt * rhs}, 0.0, [1.0],
+                {"abstol": tol, "reltol": tol, "max_num_steps": 100000,
+                 "disable_internal_warnings": True, "show_eval_warnings": False})
+        else:  # classical Runge-Kutta, substeps of at most integ.step over the longest piece
+            substeps = max(1, int(np.ceil(1.0 / (scenario.sensors.rate_hz * integ.step)
+                                          - 1e-9)))
+            f = ca.Function("truth_rhs", [z, s, p], [dt * rhs])
+            x, ds = z, 1.0 / substeps
+            for k in range(substeps):
+                t0 = k * ds
+                k1 = f(x, t0, p)
+                k2 = f(x + ds / 2 * k1, t0 + ds / 2, p)
+                k3 = f(x + ds / 2 * k2, t0 + ds / 2, p)
+                k4 = f(x + ds * k3, t0 + ds, p)
+                x = x + ds / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            step = ca.Function("truth_step", [z, p], [x], ["x0", "p"], ["xf"])
+            self.integrator = step
         self.lower, self.upper, self.nu, self.ny = lo, hi, nu, ny
         self.saturation = act.saturation
 
@@ -270,8 +286,12 @@ def fly(plan, truth, world, controller, scenario):
             x = error_of(y_true, y_ref)
             x_hat = x + world.sensor_bias + noise_scale * rng.standard_normal(N_ERROR)
             actuators = z[ny:] if truth.lag else None
-            corrections[k] = controller.correction(k, x_hat, u_ref, actuators) \
-                if np.all(np.isfinite(x_hat)) else np.nan
+            if np.all(np.isfinite(x_hat)):
+                y_hat = compose_numeric(x_hat, y_ref)  # the measured state
+                corrections[k] = controller.correction(k, samples[k], x_hat, y_hat, u_ref,
+                                                       actuators)
+            else:
+                corrections[k] = np.nan
         du = corrections[k - delay] if k - delay >= 0 else np.zeros(nu)
         ua, ub = plan_at.start[i] + du, plan_at.end[i] + du
         states[i], relative[i] = _ground(z, current, ny), z[:ny]

@@ -84,6 +84,21 @@ def _write_controller(group, plan, runs, summary):
         hdf5._dataset(group, name, values, unit or runs[0].extra.get("end_unit", "1"),
                       long_name, ("run",))
     group.attrs["end_unit"] = runs[0].extra.get("end_unit", "")
+    if "replans" in runs[0].extra:  # the replan controller: its solves per run
+        for name, unit, long_name in REPLAN_FIGURES:
+            hdf5._dataset(group, name, [r.extra[name] for r in runs], unit, long_name,
+                          ("run",))
+
+
+REPLAN_FIGURES = (
+    ("replans", "1", "re-plans requested"),
+    ("replans_applied", "1", "re-plans whose plan was flown"),
+    ("replan_rate_hz", "Hz", "plans applied per second of flight"),
+    ("late", "1", "re-plans solved slower than the re-plan period (not used)"),
+    ("failed", "1", "re-plans that did not converge (not used)"),
+    ("solve_time_median", "s", "median solve time of the run's re-plans"),
+    ("solve_time_max", "s", "longest solve time of the run's re-plans"),
+)
 
 
 def _dump(config):

@@ -69,7 +69,7 @@ class OpenLoop:
     def __init__(self, nu):
         self.nu = nu
 
-    def correction(self, k, x_hat, u_ref, actuators):
+    def correction(self, k, t, x_hat, y_hat, u_ref, actuators):
         return np.zeros(self.nu)
 
 
@@ -93,7 +93,12 @@ class LqrTracker:
         self.actuator = np.zeros(nu)
         self.past = [np.zeros(nu) for _ in range(delay)]  # c_k-1 first
 
-    def correction(self, k, x_hat, u_ref, actuators):
+    def correction(self, k, t, x_hat, y_hat, u_ref, actuators):
+        return self.about(k, x_hat, u_ref, actuators)
+
+    def about(self, k, x_hat, u_ref, actuators):
+        """The correction for the tracking error ``x_hat`` against a reference whose
+        controls are ``u_ref`` now."""
         if self.lagged:  # the actuators' position sensors
             self.actuator = actuators - u_ref
         parts = [x_hat] + ([self.actuator] if self.lagged else []) + self.past
@@ -120,13 +125,108 @@ def dead_samples(scenario):
     return int(np.ceil(scenario.actuators.dead_time * scenario.sensors.rate_hz - 1e-9))
 
 
-def make_controller(name, plan, gains, scenario):
+class ReplanTracker:
+    """Receding-horizon re-planning (solve/replan.py) every 1 / replan.rate_hz seconds from
+    the measured state, the LQR tracking the newest plan in between (with the stored plan's
+    gains: the plans stay close to it). The real solve time counts: a new plan is used from
+    the first sample after its measured solve time (or the latency, if longer) has passed in
+    simulated time; one solve runs at a time; a failed solve, or one slower than the re-plan
+    period (late), keeps the previous plan. The flight ends at the stored plan's duration."""
+
+    name = "replan"
+
+    def __init__(self, lqr, replanner, plan, scenario):
+        self.lqr, self.replanner, self.plan = lqr, replanner, plan
+        r = scenario.replan
+        self.period, self.latency, self.stop = 1.0 / r.rate_hz, r.latency, r.stop_before_end
+        self.next_at = self.period
+        self.active = None  # (start time, Trajectory) of the plan flown; None: the stored one
+        self.pending = None  # (ready at, start time, Trajectory)
+        self.log = []  # one dict per solve: requested, solve_time, ready, applied, outcome
+        self.last_command = None
+
+    def correction(self, k, t, x_hat, y_hat, u_ref, actuators):
+        from supercav_cli.fly.flight import error_of
+
+        if self.pending is not None and t >= self.pending[0] - 1e-12:
+            self.active = self.pending[1:]
+            self.log[-1]["applied"] = t
+            self.pending = None
+        if t >= self.next_at - 1e-12 and t < self.plan.t_final - self.stop:
+            while self.next_at <= t + 1e-12:
+                self.next_at += self.period
+            if self.pending is None:
+                now = actuators if actuators is not None else self.last_command
+                replan = self.replanner.solve(y_hat, t, now)
+                ready = t + max(replan.wall_time, self.latency)
+                entry = {"requested": t, "solve_time": replan.wall_time, "ready": ready,
+                         "applied": math.nan, "iterations": replan.iterations,
+                         "outcome": "ok" if replan.success else "failed"}
+                if replan.success and replan.wall_time > self.period:
+                    entry["outcome"] = "late"
+                self.log.append(entry)
+                if entry["outcome"] == "ok":
+                    self.pending = (ready, t, replan.solution.trajectory)
+        if self.active is None:
+            c = self.lqr.about(k, x_hat, u_ref, actuators)
+        else:
+            start, traj = self.active
+            s = np.clip((t - start) / traj.t_final, 0.0, 1.0)
+            y_new, u_new = traj.states_at([s])[0], traj.controls_at([s])[0]
+            c = u_new - u_ref + self.lqr.about(k, error_of(y_hat, y_new), u_new, actuators)
+        self.last_command = u_ref + c
+        return c
+
+    def figures(self, t_final):
+        n = len(self.log)
+        applied = sum(np.isfinite(e["applied"]) for e in self.log)
+        times = [e["solve_time"] for e in self.log]
+        return {"replans": n, "replans_applied": int(applied),
+                "replan_rate_hz": applied / t_final if t_final > 0 else 0.0,
+                "late": sum(e["outcome"] == "late" for e in self.log),
+                "failed": sum(e["outcome"] == "failed" for e in self.log),
+                "solve_time_median": float(np.median(times)) if times else math.nan,
+                "solve_time_max": float(np.max(times)) if times else math.nan}
+
+
+def build_replanner(plan, scenario):
+    """The maneuver's NLP built once for re-planning (solve/replan.Replanner): the plan's
+    scheme on replan.intervals intervals, from the plan's own trim, IPOPT's options of a solve
+    from a neighbouring solution."""
+    from supercav_cli import api
+    from supercav_cli.solve.compiled import default_compiler
+    from supercav_cli.solve.ocp_solver import OcpSolver
+    from supercav_cli.solve.replan import Replanner
+
+    mcfg, model = plan.mcfg, plan.model
+    trim = api.trim(plan.cfg, model)
+    man = api.build_maneuver(model, trim, mcfg, "the plan's maneuver config")
+    man.set_parameter(plan.value)
+    if man.set_stage is not None:
+        man.set_stage(True)
+    tr = mcfg.transcription
+    mesh = api.grid_mesh(mcfg.grid, tr, scenario.replan.intervals)
+    options = {**mcfg.solver.for_final_solve(), "tol": scenario.replan.tolerance}
+    solver = OcpSolver(man.ocp, mesh, tr.scheme, options,
+                       time_scale=mcfg.final_time.guess,
+                       compiler=default_compiler(mcfg.compiled_code.enabled,
+                                                 mcfg.compiled_code.flags),
+                       controls=tr.control_layout)
+    return Replanner(solver, plan.trajectory, plan.family.shift_parameters,
+                     scenario.replan.max_iter)
+
+
+def make_controller(name, plan, gains, scenario, replanner=None):
+    m = plan.model
     if name == "open-loop":
-        return OpenLoop(plan.model.n_controls)
+        return OpenLoop(m.n_controls)
+    lqr_ = LqrTracker(gains, m.n_controls, scenario.actuators.time_constant,
+                      dead_samples(scenario), m.control_lower, m.control_upper)
     if name == "lqr":
-        m = plan.model
-        return LqrTracker(gains, m.n_controls, scenario.actuators.time_constant, dead_samples(scenario),
-                          m.control_lower, m.control_upper)
+        return lqr_
+    if name == "replan":
+        replanner.reset()
+        return ReplanTracker(lqr_, replanner, plan, scenario)
     raise ValueError(f"unknown controller {name!r} (allowed: {', '.join(CONTROLLERS)})")
 
 
@@ -199,7 +299,9 @@ class Study:
 
     def __init__(self, plan, scenario, controllers):
         self.plan, self.scenario, self.names = plan, scenario, tuple(controllers)
-        self.gains = tracker_gains(plan, scenario) if "lqr" in self.names else None
+        tracked = {"lqr", "replan"} & set(self.names)
+        self.gains = tracker_gains(plan, scenario) if tracked else None
+        self.replanner = build_replanner(plan, scenario) if "replan" in self.names else None
         self._truth = {}
 
     def truth(self, world_parameters):
@@ -220,9 +322,13 @@ class Study:
         for name in self.names:
             world = sample(self.scenario, seed, k)  # drawn afresh: the same noise for each
             truth = self.truth(world.parameters)
-            controller = make_controller(name, self.plan, self.gains, self.scenario)
+            controller = make_controller(name, self.plan, self.gains, self.scenario,
+                                         self.replanner)
             flight = fly(self.plan, truth, world, controller, self.scenario)
             figures = judge(self.plan, truth.model, self.scenario, flight)
+            if isinstance(controller, ReplanTracker):
+                figures["extra"].update(controller.figures(self.plan.t_final))
+                figures["extra"]["replan_log"] = controller.log
             out[name] = RunResult(k, name, world.parameters, flight.time, flight.states,
                                   flight.commanded, flight.applied, **figures)
         return out
@@ -247,7 +353,23 @@ def summary(results):
             "worst_clearance": float(np.nanmin(clearance)) if np.any(np.isfinite(clearance))
             else math.nan,
             "lost_flights": int(sum(not r.finite for r in results)),
-            "saturation_time_max": float(max((r.saturation_time for r in results), default=0.0))}
+            "saturation_time_max": float(max((r.saturation_time for r in results), default=0.0)),
+            **_replan_summary(results)}
+
+
+def _replan_summary(results):
+    """The re-planning figures of a replan controller's runs (none for the others)."""
+    runs = [r.extra for r in results if "replans" in r.extra]
+    if not runs:
+        return {}
+    solves = sum(r["replans"] for r in runs)
+    times = [e["solve_time"] for r in runs for e in r["replan_log"]]
+    return {"replan_rate_hz": float(np.mean([r["replan_rate_hz"] for r in runs])),
+            "replan_solves": int(solves),
+            "late_share": sum(r["late"] for r in runs) / solves if solves else 0.0,
+            "failed_share": sum(r["failed"] for r in runs) / solves if solves else 0.0,
+            "solve_time_median": float(np.median(times)) if times else math.nan,
+            "solve_time_p95": float(np.percentile(times, 95)) if times else math.nan}
 
 
 # ----------------------------------------------------------------------------- the study

@@ -58,10 +58,10 @@ ROW_UNITS = ("1", "1", "1", "1", "1", "s", "1", "m", "deg", "m/s", "rad/s", "1",
 
 
 def refine_until_verified(solution, solve_on, simulator, settings, tolerances,
-                          end_condition=None, first_iterations=0, first_time=0.0):
+                          end_condition=None, first_iterations=0, first_time=0.0, path=None):
     """(solution, flight check, steps). ``solve_on(mesh, guess_trajectory)`` solves the
     problem on another mesh; the first step describes ``solution`` itself."""
-    check = flight_check(solution.trajectory, simulator, tolerances, end_condition)
+    check = flight_check(solution.trajectory, simulator, tolerances, end_condition, path)
     steps = [RefinementStep(solution.mesh, len(solution.time), first_iterations, first_time,
                             float("nan"), check)]
     tol = settings.tolerance
@@ -82,12 +82,12 @@ def refine_until_verified(solution, solve_on, simulator, settings, tolerances,
         new = solve_on(mesh, solution.trajectory)
         spent = time.perf_counter() - start
         if not new.success:
-            failed = flight_check(new.trajectory, simulator, tolerances, end_condition)
+            failed = flight_check(new.trajectory, simulator, tolerances, end_condition, path)
             steps.append(RefinementStep(mesh, len(new.time), new.nlp.iterations, spent,
                                         float("nan"), failed, success=False))
             break
         solution = new
-        check = flight_check(solution.trajectory, simulator, tolerances, end_condition)
+        check = flight_check(solution.trajectory, simulator, tolerances, end_condition, path)
         steps.append(RefinementStep(mesh, len(solution.time), new.nlp.iterations, spent,
                                     float("nan"), check))
     return solution, check, steps

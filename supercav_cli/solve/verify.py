@@ -13,7 +13,11 @@ Inside a mesh interval the control is one linear piece (constant or linear, see
 solve/controls.py), so one integrator call per interval gives the states at all its points.
 """
 
+import os
+import subprocess
+import tempfile
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -34,6 +38,7 @@ class FlightCheck:
     simulated_norm_drift: float  # same, along the flight
     tolerances: Tolerances = field(default_factory=Tolerances)
     end: EndCondition = None
+    path: list = field(default_factory=list)  # PathCheck of the path constraints flown
 
     ERRORS = (("position", "max_position_error", "position", "m"),
               ("attitude", "max_attitude_error_deg", "attitude_deg", "deg"),
@@ -55,6 +60,7 @@ class FlightCheck:
                 out.append(f"flown {label} error {value:.3g} {unit} > {limit:.3g} {unit}")
         if self.end is not None and not self.end.ok:
             out.append(self.end.text())
+        out += [p.text() for p in self.path if not p.ok]
         return out
 
     @property
@@ -63,24 +69,144 @@ class FlightCheck:
 
     def as_dict(self):
         out = {k: float(v) for k, v in self.__dict__.items()
-               if k not in ("states", "tolerances", "end")}
+               if k not in ("states", "tolerances", "end", "path")}
         out["verified"] = self.verified
         out["tolerances"] = {k: float(v) for k, v in self.tolerances.__dict__.items()}
         if self.end is not None:
             out["end_condition"] = {"name": self.end.name, "value": float(self.end.value),
                                     "limit": float(self.end.limit), "unit": self.end.unit,
                                     "ok": self.end.ok}
+        if self.path:
+            out["path_constraints"] = [p.as_dict() for p in self.path]
         return out
+
+
+@dataclass
+class PathCheck:
+    """A path constraint of the plan checked on its flight: the worst flown value against
+    the limit (``upper``: value <= limit, else value >= limit)."""
+
+    key: str  # an identifier (file attributes, JSON)
+    name: str
+    value: float
+    limit: float
+    unit: str
+    upper: bool = True
+
+    @property
+    def ok(self):
+        return bool(np.isfinite(self.value) and (self.value <= self.limit if self.upper
+                                                 else self.value >= self.limit))
+
+    def text(self):
+        return (f"flown {self.name} {self.value:.4g} {self.unit} "
+                f"({'above' if self.upper else 'below'} {self.limit:.4g} {self.unit})")
+
+    def as_dict(self):
+        return {"key": self.key, "name": self.name, "value": float(self.value), "limit": float(self.limit),
+                "unit": self.unit, "upper": self.upper, "ok": self.ok}
+
+
+@dataclass(frozen=True)
+class PathLimits:
+    """The path constraints a flight must keep: the transom off the cavity wall (the wall
+    itself: the plan's margin is the plan's safety, not the flight's) when the maneuver asks
+    for no contact, with the cavity the model has (the delayed one of the flown past where
+    the model has a memory); sigma inside its band and the CG below its highest position
+    where sigma follows depth and speed (model.cavitation)."""
+
+    no_contact: str = None  # "clearance" (h_p <= 0), "angle" (alpha_p <= critical), None
+
+    def checks(self, model, trajectory, flown):
+        """[PathCheck] of the flown states (at the trajectory's points)."""
+        from supercav_cli.model.memory import memory_inputs, trajectory_history
+        from supercav_cli.model.vehicle import trajectory_outputs
+
+        flown = np.asarray(flown, float)
+        if not np.all(np.isfinite(flown)):
+            return []  # the flight check reports a non-finite flight itself
+        controls = trajectory.controls_at(trajectory.s)
+        inputs = None
+        if model.memory is not None:
+            past = trajectory_history(trajectory.replace(states=flown), flown[0], controls[0])
+            inputs = memory_inputs(model, trajectory.time, past)
+        out = trajectory_outputs(model, flown, controls, inputs)["outputs"]
+        checks = []
+        if self.no_contact == "clearance":
+            checks.append(PathCheck("transom_immersion", "transom immersion in the cavity wall h_p",
+                                    float(np.max(out["h_p"])), 0.0, "m"))
+        elif self.no_contact == "angle":
+            checks.append(PathCheck("alpha_p", "alpha_p", float(np.degrees(np.max(np.abs(
+                out["alpha_p"])))), float(np.degrees(model.alpha_p_critical)), "deg"))
+        c = model.cavitation
+        if c is not None:
+            sigma = out["sigma"]
+            checks.append(PathCheck("sigma_min", "lowest sigma", float(np.min(sigma)), c.sigma_min, "",
+                                    upper=False))
+            checks.append(PathCheck("sigma_max", "highest sigma", float(np.max(sigma)), c.sigma_max, ""))
+            checks.append(PathCheck("z_max", "highest CG position z", float(np.max(
+                flown[:, STATE.index("z")])), c.highest_z, "m"))
+        return checks
+
+
+# part of the compiled flight library's cache key: change it when what it holds changes
+FLIGHT_LIBRARY_VERSION = "1"
+
+
+def compiled_dynamics(dynamics):
+    """``dynamics`` (an SX Function) as compiled code for CVODES, else ``dynamics`` itself.
+
+    The library holds the function, the sparsity of its Jacobian and its first forward
+    derivative: CasADi then colours CVODES' Jacobian as it does for the interpreted
+    function and assembles it from the same forward directions, so the flight is the same
+    to the last bit (compiled code evaluates the same operations), about twice as fast.
+    Cached on disk by content like the transcription's blocks (solve/compiled.py); the
+    interpreted function when compiled code is off (SUPERCAV_COMPILE=0), no compiler is
+    found, the function is small, or the build fails."""
+    from supercav_cli.solve import compiled
+
+    compiler = compiled.default_compiler()
+    if (compiler is None or not dynamics.is_a("SXFunction")
+            or dynamics.n_instructions() < compiler.min_instructions):
+        return dynamics
+    name = dynamics.name()
+    key = compiler.key(dynamics, f"flight {FLIGHT_LIBRARY_VERSION}")
+    library = compiler.directory / f"flight_{name}_{key}.so"
+
+    def found():
+        return library if library.exists() else None
+
+    def build():
+        with tempfile.TemporaryDirectory(dir=compiler.directory) as work:
+            source = f"{library.stem}.c"
+            gen = ca.CodeGenerator(source)
+            gen.add(dynamics, True)  # with the Jacobian's sparsity
+            gen.add(dynamics.forward(1))
+            gen.generate(work + os.sep)
+            subprocess.run([compiler.cc, "-shared", "-fPIC", *compiler.flags, source, "-o",
+                            library.name], cwd=work, check=True, capture_output=True)
+            os.replace(Path(work) / library.name, library)  # never half a library
+        return library
+
+    try:
+        return ca.external(name, str(compiled.made_once(library.with_suffix(".lock"), found,
+                                                        build)))
+    except (OSError, subprocess.CalledProcessError, RuntimeError):
+        return dynamics
 
 
 class Simulator:
     """CVODES over one control piece, reused: the control varies linearly from ua to ub over
     the piece of length dt; the states are returned at the piece's output grid (fractions of
-    dt). One integrator per output grid, built on first use."""
+    dt). One integrator per output grid, built on first use. The dynamics are flown as
+    compiled code where that can be had (compiled_dynamics: the same numbers)."""
 
-    def __init__(self, dynamics, tol=1e-9):
+    def __init__(self, dynamics, tol=1e-9, compiled=True):
         self.ny, self.nu = dynamics.size1_in(0), dynamics.size1_in(1)
         self.tol = tol
+        if compiled:
+            dynamics = compiled_dynamics(dynamics)
+        self.dynamics = dynamics
         y = ca.MX.sym("y", self.ny)
         p = ca.MX.sym("p", 2 * self.nu + 1)
         sigma = ca.MX.sym("t")
@@ -182,12 +308,16 @@ def _max(values):
     return float("nan") if np.any(np.isnan(values)) else float(values.max())
 
 
-def flight_check(trajectory, simulator, tolerances=None, end_condition=None):
+def flight_check(trajectory, simulator, tolerances=None, end_condition=None, path=None):
     """Fly the trajectory and compare; ``end_condition(flown_final_state, T)`` returns an
-    EndCondition (or None)."""
+    EndCondition (or None); ``path(trajectory, flown_states)`` the PathChecks of the path
+    constraints on the flight (PathLimits.checks with its model)."""
     flown = fly(trajectory, simulator)
     end = end_condition(flown[-1], trajectory.t_final) if end_condition else None
-    return compare(np.asarray(trajectory.states, float), flown, tolerances, end)
+    check = compare(np.asarray(trajectory.states, float), flown, tolerances, end)
+    if path is not None:
+        check.path = path(trajectory, flown)
+    return check
 
 
 def local_errors(trajectory, simulator, tolerances):

@@ -162,3 +162,39 @@ def test_fly_refuses_a_trim_file_and_an_existing_output(plan_file, tmp_path):
     res = CliRunner().invoke(app, ["fly", str(plan_file), "-o", str(tmp_path / "o.h5")])
     assert res.exit_code == 4 and "file exists" in res.stderr, res.stderr
     assert (tmp_path / "o.h5").read_text() == "keep"
+
+
+def test_runge_kutta_truth_flight_agrees_with_cvodes(plan):
+    """The two integrations of one dispersed world (lag, noise, current, drawn parameters)
+    give the same flight: Runge-Kutta's 1 ms substeps against CVODES at 1e-10."""
+    dispersed = load_scenario("dispersed.yaml")[0].model_dump()
+    out = {}
+    for integration in ({"method": "rk4", "step": 1e-3},
+                        {"method": "cvodes", "tolerance": 1e-10}):
+        sc = Scenario.model_validate({**dispersed, "integration": integration})
+        out[integration["method"]] = Study(plan, sc, ["lqr"]).run(3, 1)["lqr"]
+    rk, cv = out["rk4"], out["cvodes"]
+    assert np.abs(rk.states[:, 6:9] - cv.states[:, 6:9]).max() < 1e-4  # m
+    assert rk.end_value == pytest.approx(cv.end_value, abs=1e-5)
+    assert rk.min_clearance == pytest.approx(cv.min_clearance, abs=1e-5)
+
+
+def test_replan_never_applies_a_plan_before_its_solve_time(plan):
+    """Every re-plan is used only from a sample at or after its request time plus its
+    measured solve time and the stated latency (whichever is longer); in the nominal world
+    the re-planned flight still meets the end condition."""
+    sc = scenario(replan={"rate_hz": 3.0, "intervals": 6, "latency": 0.25, "max_iter": 40,
+                          "stop_before_end": 0.2})
+    r = Study(plan, sc, ["replan"]).run(0, 0)["replan"]
+    log = r.extra["replan_log"]
+    assert log, "no re-plan was requested"
+    applied = [e for e in log if np.isfinite(e["applied"])]
+    for e in log:
+        assert e["ready"] >= e["requested"] + max(e["solve_time"], 0.25) - 1e-12
+        if np.isfinite(e["applied"]):
+            assert e["applied"] >= e["ready"] - 1e-12, e
+            assert e["outcome"] == "ok"
+        if e["outcome"] != "ok":
+            assert not np.isfinite(e["applied"])  # a failed or late solve is never used
+    assert r.extra["replans_applied"] == len(applied) >= 1, log
+    assert r.success, r.end_value

@@ -1,0 +1,60 @@
+"""The flight check keeps the plan's path constraints on the flight (issue 27): a flight
+whose transom enters the cavity wall is not verified, however close it stays to its plan.
+Boundary: the flown body velocity turned until the transom just touches the wall; a hair
+less passes, a hair more fails."""
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from supercav_cli.cli import app
+from supercav_cli.fly.study import load_plan
+from supercav_cli.solve.verify import PathLimits, compare
+
+from helpers.cli import maneuver_file
+
+
+@pytest.fixture(scope="module")
+def plan(tmp_path_factory):
+    d = tmp_path_factory.mktemp("plan")
+    m = maneuver_file(d, "m.yaml", **{"grid.intervals": 8, "continuation.intervals": 10,
+                                      "compiled_code.enabled": False})
+    res = CliRunner().invoke(app, ["dive", "--depth", "3", "-m", str(m), "-o",
+                                   str(d / "dive.h5"), "-q"])
+    assert res.exit_code == 0, res.output
+    return load_plan(d / "dive.h5")
+
+
+def pitched(states, dw):
+    """The states with the body velocity w raised by ``dw`` (m/s): the body's angle to its
+    cavity's axis grows by about dw / u, and the transom moves into the cavity wall."""
+    out = np.array(states, float)
+    out[:, 2] += dw
+    return out
+
+
+def test_a_flight_into_the_wall_is_not_verified_at_the_boundary(plan):
+    tr, limits = plan.trajectory, PathLimits("clearance")
+
+    def immersion(dw):
+        return limits.checks(plan.model, tr, pitched(tr.states, dw))[0].value
+
+    assert immersion(0.0) < 0  # the plan itself keeps its margin
+    lo, hi = 0.0, 2.0
+    assert immersion(hi) > 0
+    for _ in range(60):  # the tilt at which the transom touches the wall
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if immersion(mid) < 0 else (lo, mid)
+    for dw, ok in ((lo - 1e-6, True), (hi + 1e-6, False)):
+        flown = pitched(tr.states, dw)
+        check = compare(tr.states, flown)
+        check.path = limits.checks(plan.model, tr, flown)
+        assert check.verified is ok, check.failures()  # no other tolerance is set here
+        if not ok:
+            assert "transom immersion in the cavity wall" in check.failures()[0]
+
+
+def test_no_check_when_the_maneuver_asks_for_no_contact_constraint(plan):
+    tr = plan.trajectory
+    flown = pitched(tr.states, 2.0)
+    assert PathLimits(None).checks(plan.model, tr, flown) == []
