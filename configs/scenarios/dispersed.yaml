@@ -27,7 +27,7 @@ lqr:
   rate: 0.2
   control_fraction: 0.25
   final_factor: 10.0
-success: {position: 1.0, attitude_deg: 2.0}
+success: {position: 1.0, attitude_deg: 2.0, overrun: 0.1}
 # the truth model integrated by Runge-Kutta with 1 ms substeps (CVODES at 1e-9 agrees to
 # ~1e-6 m, tests/fly; at a small fraction of the cost per run)
 integration: {method: rk4, step: 1.0e-3}

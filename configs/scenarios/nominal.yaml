@@ -14,6 +14,6 @@ lqr:                     # Bryson's rule: the largest acceptable error and corre
   rate: 0.2              # rad/s
   control_fraction: 0.25 # of each control's range
   final_factor: 10.0
-success: {position: 1.0, attitude_deg: 2.0}   # dive/climb final depth (m), turn heading (deg)
+success: {position: 1.0, attitude_deg: 2.0, overrun: 0.0}   # dive/climb final depth (m), turn heading (deg)
 integration: {method: cvodes, tolerance: 1.0e-9}   # as verify flies a plan
 runs: 1

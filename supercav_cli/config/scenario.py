@@ -149,6 +149,10 @@ class Success(Strict):
 
     position: Range(0, 1e3) = 1.0  # m: final depth (dive, climb) within this
     attitude_deg: Range(0, 180) = 2.0  # final heading (turn) within this
+    # an intercept may hit its target a little late: it is flown on for this fraction of the
+    # plan's duration, the last commands held, and succeeds if it is inside the target
+    # sphere at any moment (dive, climb, turn: judged at the plan's final time)
+    overrun: Range(0, 1, lo_open=False) = 0.1
 
 
 class Integration(Strict):

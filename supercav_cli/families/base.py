@@ -87,6 +87,10 @@ class Family:
         ``y0``, for the family parameter ``value``."""
         raise NotImplementedError
 
+    # whether the end condition may be met at any moment of a flight (an intercept hits its
+    # target whenever it reaches it) rather than at the plan's final time (fly/study.py)
+    end_at_any_time = False
+
     def shift_parameters(self, parameters, elapsed):
         """The maneuver problem's parameters p for a start ``elapsed`` seconds later (a
         re-plan from the middle of a maneuver, solve/replan.py): by default they stay."""

@@ -139,6 +139,8 @@ class Track(Family):
         man.set_stage = set_stage
         return man
 
+    end_at_any_time = True
+
     def shift_parameters(self, parameters, elapsed):
         """The target has run on: its start moves by its velocity times the time elapsed."""
         p = np.array(parameters, float)

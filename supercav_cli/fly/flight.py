@@ -71,11 +71,13 @@ class Plan:
         s = np.clip(t / self.t_final, 0.0, 1.0)
         return (self.trajectory.states_at([s])[0], self.trajectory.controls_at([s])[0])
 
-    def schedule(self, rate_hz):
+    def schedule(self, rate_hz, overrun=0.0):
         """What every flight at ``rate_hz`` reads of the plan, computed once: the sample
         times, the plan's states and controls there, the breakpoints and the stored
-        controls at the ends of every piece."""
-        key = float(rate_hz)
+        controls at the ends of every piece. ``overrun``: the flight goes on for this
+        fraction of the plan's duration past its end, the last commands held (an intercept
+        may hit its target a little late)."""
+        key = (float(rate_hz), float(overrun))
         if getattr(self, "_schedule", (None,))[0] != key:
             h = 1.0 / rate_hz
             n = max(1, int(np.ceil(self.t_final / h - 1e-9)))
@@ -83,6 +85,12 @@ class Plan:
             s = np.clip(samples / self.t_final, 0.0, 1.0)
             times = breakpoints(self, samples)
             ends = [self.feedforward(a, b) for a, b in zip(times[:-1], times[1:])]
+            if overrun > 0:
+                extra = self.t_final + h * np.arange(1, int(np.ceil(overrun * self.t_final
+                                                                    / h)) + 1)
+                last = self.trajectory.controls_at([1.0])[0]
+                ends += [(last, last)] * len(extra)
+                times = np.concatenate([times, extra])
             self._schedule = (key, Schedule(h, samples, self.trajectory.states_at(s),
                                             self.trajectory.controls_at(s), times,
                                             np.array([e[0] for e in ends]),
@@ -98,9 +106,11 @@ class Plan:
         u = tr.controls_at([0.5 * (a + b) / self.t_final])[0]
         return u, u
 
-    def end_condition(self, state, tolerances):
-        return self.family.end_condition(self.mcfg, self.value, self.y0, state, self.t_final,
-                                         tolerances)
+    def end_condition(self, state, tolerances, t=None):
+        """The family's end condition of a flight in ``state`` at time ``t`` (default: the
+        plan's end)."""
+        return self.family.end_condition(self.mcfg, self.value, self.y0, state,
+                                         self.t_final if t is None else t, tolerances)
 
 
 @dataclass
@@ -254,7 +264,8 @@ def compose_numeric(x, y_ref):
 def fly(plan, truth, world, controller, scenario):
     """The flight of ``controller`` (fly/study.py: correction(k, x_hat) -> du) in ``world``."""
     sens = scenario.sensors
-    plan_at = plan.schedule(sens.rate_hz)
+    plan_at = plan.schedule(sens.rate_hz, scenario.success.overrun
+                            if plan.family.end_at_any_time else 0.0)
     h, samples, times = plan_at.h, plan_at.samples, plan_at.times
     n_samples = len(samples)
     delay = int(np.ceil(scenario.actuators.dead_time * sens.rate_hz - 1e-9))
@@ -274,7 +285,7 @@ def fly(plan, truth, world, controller, scenario):
                              np.radians(sens.noise.attitude_deg)], 3)
     k = -1
     for i, (a, b) in enumerate(zip(times[:-1], times[1:])):
-        sample = int(np.floor(a / h + 1e-9))
+        sample = min(int(np.floor(a / h + 1e-9)), n_samples - 1)  # held past the end
         while k < sample:  # a new sample: the current's walk, then measure and command
             k += 1
             if k > 0 and world.current_walk > 0:

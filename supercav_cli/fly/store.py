@@ -57,7 +57,7 @@ def write_study(path, plan_path, plan, scenario_yaml, seed, results, summaries, 
                           PARAMETER_UNITS.get(name, "1"), f"truth model: {name}", ("run",))
         plan_group = h5.create_group("plan").create_group("states")
         hdf5.time_scale(plan_group, time)
-        ref = plan.trajectory.states_at(np.asarray(time) / plan.t_final)
+        ref = plan.trajectory.states_at(np.clip(np.asarray(time) / plan.t_final, 0, 1))
         for i, name in enumerate(STATE.names):
             hdf5._dataset(plan_group, name, ref[:, i], STATE.unit(name), f"planned {name}")
         for controller, runs in results.items():

@@ -262,7 +262,12 @@ def judge(plan, truth_model, scenario, flight):
     m = truth_model
     tol = Tolerances(position=scenario.success.position,
                      attitude_deg=scenario.success.attitude_deg)
-    end = plan.end_condition(flight.states[-1], tol)
+    if plan.family.end_at_any_time:  # the best moment of the flight (overrun included)
+        ends = [plan.end_condition(y, tol, t) for y, t in zip(flight.states, flight.time)]
+        end = min(ends, key=lambda e: e.value if np.isfinite(e.value) else np.inf)
+    else:
+        at_end = int(np.argmin(np.abs(flight.time - plan.t_final)))
+        end = plan.end_condition(flight.states[at_end], tol)
     figures = {"end_name": end.name, "end_value": float(end.value),
                "end_limit": float(end.limit), "finite": bool(flight.finite),
                "extra": {"end_unit": end.unit}}
