@@ -1,10 +1,8 @@
 """The `supercav` command line: a thin Typer layer over supercav_cli.api.
 
-Exit codes: 0 success; 2 invalid input (config, options, files); 3 no solution (trim does
-not exist, solver did not converge, NaN/Inf); 4 output cannot be written; 5 converged, but
-the plan does not fly (its re-simulation leaves the tolerances or misses the end condition);
-130 interrupted by SIGINT (Ctrl-C), 143 terminated by SIGTERM (128 + signal number). README:
-"Exit codes and error behaviour".
+Exit codes (EXIT_CODES, shown by `supercav --help`; README: "Exit codes and error
+behaviour"). With --json every outcome prints one JSON object on stdout, a refused input
+too: {"error": MESSAGE, "exit_code": CODE}.
 """
 
 import shlex
@@ -18,7 +16,20 @@ import typer
 
 from supercav_cli import __version__
 
-EXIT_INPUT, EXIT_NO_SOLUTION, EXIT_OUTPUT, EXIT_NOT_VERIFIED, EXIT_INTERRUPTED = 2, 3, 4, 5, 130
+EXIT_INPUT, EXIT_NO_SOLUTION, EXIT_OUTPUT, EXIT_NOT_VERIFIED, EXIT_AT_BOUND = 2, 3, 4, 5, 6
+EXIT_INTERRUPTED = 130
+EXIT_CODES = (
+    (0, "success (a maneuver: converged, and its plan flies)"),
+    (2, "invalid input (config, option, file)"),
+    (3, "no solution (no trim, the solver did not converge, NaN/Inf)"),
+    (4, "the output cannot be written (exists, another run writes it, not writable)"),
+    (5, "converged, but the plan does not fly (written as <name>.not-verified.h5)"),
+    (6, "converged and flies, but the final time is held at its bound (final_time.min or "
+        ".max): not a minimum-time result (written as usual)"),
+    (130, "interrupted by SIGINT (Ctrl-C); 143: terminated by SIGTERM"),
+)
+# --json of the running command: a refused input is printed as JSON too (fail)
+_JSON = {"on": False}
 
 def Flag(*names, help):
     """An on/off option: one name (no --no-X form)."""
@@ -40,7 +51,8 @@ _flags_without_placeholder()
 
 
 app = typer.Typer(add_completion=False, pretty_exceptions_enable=False,
-                  help="Minimum-time maneuvers for supercavitating vehicles.")
+                  help="Minimum-time maneuvers for supercavitating vehicles.\n\nExit codes: "
+                  + "; ".join(f"{code} {text}" for code, text in EXIT_CODES) + ".")
 
 
 def command_line():
@@ -48,6 +60,10 @@ def command_line():
 
 
 def fail(message, code):
+    if _JSON["on"]:
+        import json
+
+        typer.echo(json.dumps({"error": str(message), "exit_code": code}))
     typer.echo(f"supercav: error: {message}", err=True)
     raise typer.Exit(code)
 
@@ -78,14 +94,16 @@ def exit_interrupted(exc):
 
 
 @contextmanager
-def handled_errors():
-    """Map the library's exceptions to one-line messages and exit codes (no tracebacks)."""
+def handled_errors(json_out=False):
+    """Map the library's exceptions to one-line messages and exit codes (no tracebacks);
+    ``json_out``: the command's --json (a refused input is printed as JSON too)."""
     from supercav_cli.errors import ConfigError, OutputError
     from supercav_cli.api import ManeuverNotConverged
     from supercav_cli.problem.trim import TrimNotFound
     from supercav_cli import interrupt
     from supercav_cli.io.files import release_outputs
 
+    _JSON["on"] = bool(json_out)
     try:
         yield
     except ConfigError as exc:
@@ -104,6 +122,7 @@ def handled_errors():
         # a signal that a library (CasADi, HDF5) turned into its own error
         exit_interrupted(interrupt.Interrupted(interrupt.pending()))
     finally:
+        _JSON["on"] = False
         release_outputs()  # the outputs this command locked (io/files.py)
 
 
@@ -151,9 +170,10 @@ def trim(
     output: str = typer.Option("outputs/trim.h5", "--output", "-o", help="HDF5 file."),
     overwrite: bool = Flag("--overwrite", help="Replace an existing output file."),
     quiet: bool = Flag("--quiet", "-q", help="Print nothing on success."),
+    json_out: bool = Flag("--json", help="Print the trim as JSON."),
 ):
     """Level steady flight at the given speed; prints the trim table and writes HDF5."""
-    with handled_errors():
+    with handled_errors(json_out):
         from supercav_cli import api, results
         from supercav_cli.io.files import check_output
 
@@ -164,7 +184,18 @@ def trim(
         model = api.build_model(cfg)
         result = api.trim(cfg, model)
         results.write_trim(output, cfg, model, result, command_line(), overwrite)
-        if not quiet:
+        if json_out:
+            import json
+
+            rows = results.trim_summary(model, result)
+            typer.echo(json.dumps({"output": str(output), "speed_m_s": result.speed,
+                                   "sigma": model.sigma,
+                                   "extra_condition": cfg.trim.extra_condition,
+                                   "trim": [{"name": label, "value": value, "unit": unit}
+                                            for label, value, unit in rows],
+                                   "wall_time_s": time.perf_counter() - start}, indent=2,
+                                  default=float))
+        elif not quiet:
             typer.echo(f"trim at {result.speed:g} m/s ({cfg.trim.extra_condition}, "
                        f"sigma = {model.sigma:g})")
             for label, value, unit in results.trim_summary(model, result):
@@ -196,7 +227,9 @@ def _print_summary(summary, path):
                f"degrees {mesh['min_degree']}-{mesh['max_degree']}")
     lines = [
         f"{summary['family']} {state} ({summary['status']})",
-        f"  duration                     {summary['duration_s']:.4f} s",
+        f"  duration                     {summary['duration_s']:.4f} s"
+        + (f"  (HELD AT final_time.{summary['final_time_at_bound']}: not a minimum-time "
+           f"result)" if summary.get("final_time_at_bound") else ""),
         f"  transcription                {summary['transcription']}; final mesh "
         f"{mesh['intervals']} intervals, {degrees}, {mesh['points']} points "
         f"({summary['refinements']} refinements)",
@@ -300,6 +333,12 @@ def finish_run(run, output, cfg, model, overwrite, quiet, json_out, extra=None):
                    f"({why}) after {summary['refinements']} mesh refinements; written to "
                    f"{path} (flagged verified = false){_split_only_hint(run)}", err=True)
         raise typer.Exit(EXIT_NOT_VERIFIED)
+    if summary.get("final_time_at_bound"):
+        bound = summary["final_time_at_bound"]
+        typer.echo(f"supercav: warning: the final time {summary['duration_s']:.4g} s is held "
+                   f"at its bound final_time.{bound}: not a minimum-time result (written to "
+                   f"{path}, /@final_time_at_bound = {bound})", err=True)
+        raise typer.Exit(EXIT_AT_BOUND)
 
 
 def _split_only_hint(run):
@@ -435,7 +474,7 @@ def maneuver_command(family):
         annotations[param.name] = annotation
 
     def command(**kwargs):
-        with handled_errors():
+        with handled_errors(kwargs["json"]):
             values = {numbers[k].key: (v, numbers[k].option) for k, v in kwargs.items()
                       if k in numbers and v is not None}
             if kwargs["nodes"] is not None:
@@ -485,7 +524,7 @@ def sweep(
     json_out: bool = JsonOpt,
 ):
     """Solve a maneuver family (chains of continuation), in parallel or on a Dask cluster."""
-    with handled_errors():
+    with handled_errors(json_out):
 
         from supercav_cli.config.loader import package_config, path_exists
         from supercav_cli.sweep import run_sweep
@@ -564,7 +603,7 @@ def rerun(
     json_out: bool = JsonOpt,
 ):
     """Compute a stored result again from the resolved configs stored in it."""
-    with handled_errors():
+    with handled_errors(json_out):
         import json
 
         from supercav_cli import api, results
@@ -709,7 +748,7 @@ def verify(
 
     The re-simulation (CVODES) starts from the stored initial state; the maneuver's end
     condition must be met too. Exit code 5 if the plan does not fly."""
-    with handled_errors():
+    with handled_errors(json_out):
         import json
         import math
 
@@ -790,7 +829,7 @@ def fly(
     Each run draws its truth model, current, start and sensor errors from the scenario; every
     controller flies the same worlds. Success is the maneuver's end condition on the flight
     in the truth model; the summary gives the success rate with its 95 % Wilson interval."""
-    with handled_errors():
+    with handled_errors(json_out):
         import json
         import time as time_
 

@@ -112,6 +112,7 @@ def maneuver_summary(model, run):
         "verified": bool(run.verified),
         "status": sol.status,
         "duration_s": float(sol.t_final),
+        "final_time_at_bound": final_time_at_bound(run) or None,
         "peak_thrust_N": float(sol.controls[:, i_t].max()),
         # with the cavity the plan was solved with (the delayed one with a memory)
         "peak_alpha_p_deg": float(np.degrees(np.abs(out["alpha_p"]).max())),
@@ -148,10 +149,27 @@ def maneuver_summary(model, run):
     return summary, der
 
 
+# a final time within this fraction of a bound of final_time is held there
+AT_BOUND = 1e-6
+
+
+def final_time_at_bound(run):
+    """'min' or 'max' when the solution's final time is held at that bound of the maneuver's
+    final_time (not a minimum-time result), else ''."""
+    ft, t = run.maneuver_config.final_time, float(run.solution.t_final)
+    if ft.min == ft.max:  # a fixed final time: held by design
+        return ""
+    for name, bound in (("min", ft.min), ("max", ft.max)):
+        if abs(t - bound) <= AT_BOUND * max(bound, 1.0):
+            return name
+    return ""
+
+
 def maneuver_attrs(run):
     """Attributes that describe one maneuver case (root of a file, or a sweep group)."""
     return {"maneuver_config": yaml.safe_dump(run.maneuver_config.model_dump(mode="json"),
                                               sort_keys=False),
+            "final_time_at_bound": final_time_at_bound(run),
             "parameter": run.parameter,
             "parameter_value": run.target,
             "parameter_reached": run.reached,
