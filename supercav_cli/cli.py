@@ -821,6 +821,9 @@ def fly(
     output: Optional[str] = typer.Option(None, "--output", "-o", help="HDF5 file. Default: "
                                          "outputs/<plan stem>-fly.h5."),
     overwrite: bool = OverwriteOpt,
+    resume: bool = Flag("--resume", help="Keep the runs an interrupted study of the same "
+                        "plan, scenario, seed and controllers left in <output>.parts/ and fly "
+                        "only the others."),
     quiet: bool = QuietOpt,
     json_out: bool = JsonOpt,
 ):
@@ -857,10 +860,18 @@ def fly(
         plan_obj = load_plan(plan)
         check_output(out, overwrite)
         scenario_yaml = yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False)
+        parts = store.RunParts(out, {"plan": str(Path(plan).resolve()),
+                                     "plan_digest": store.digest(plan),
+                                     "scenario": scenario_yaml, "seed": seed,
+                                     "controllers": names})
+        kept = {k: r for k, r in parts.open(resume).items() if k < n}
+        if kept and not quiet and not json_out:
+            typer.echo(f"resume: {len(kept)} of {n} runs kept from {parts.folder}", err=True)
         start = time_.perf_counter()
-        finished = []
+        finished = list(kept)
 
         def progress(k, result):
+            parts.save(k, result)
             finished.append(k)
             if not quiet and not json_out:
                 figures = ", ".join(f"{c} {r.end_value:.3g} {r.extra.get('end_unit', '')}"
@@ -868,11 +879,12 @@ def fly(
                                     for c, r in result.items())
                 typer.echo(f"[{len(finished)}/{n}] run {k}: {figures}", err=True)
 
-        results = run_study(plan, scenario_yaml, names, n, seed, workers, progress)
+        results = run_study(plan, scenario_yaml, names, n, seed, workers, progress, kept)
         summaries = {c: summary(rs) for c, rs in results.items()}
         wall = time_.perf_counter() - start
         store.write_study(out, plan, plan_obj, scenario_yaml, seed, results, summaries,
                           command_line(), overwrite)
+        parts.remove()  # the output holds every run now
         if json_out:
             typer.echo(json.dumps({"output": str(out), "plan": str(plan),
                                    "scenario": str(sc_path), "runs": n, "seed": seed,

@@ -399,20 +399,24 @@ def fly_runs(plan_path, scenario_yaml, controllers, seed, runs):
     return [study.run(seed, k) for k in runs]
 
 
-def run_study(plan_path, scenario_yaml, controllers, runs, seed=0, workers=1, on_run=None):
+def run_study(plan_path, scenario_yaml, controllers, runs, seed=0, workers=1, on_run=None,
+              done=None):
     """{controller: [RunResult by run]} of runs 0 .. runs-1, on ``workers`` processes.
-    ``on_run(k, {controller: RunResult})`` hears each finished run (in any order)."""
+    ``on_run(k, {controller: RunResult})`` hears each finished run (in any order); ``done``:
+    the runs finished before ({run: {controller: RunResult}}, a resumed study), not flown
+    again."""
     from supercav_cli.sweep.runner import new_pool, terminate_pool
 
-    done = {}
-    if workers <= 1 or runs < 2:
-        for k in range(runs):
+    done = dict(done or {})
+    todo = [k for k in range(runs) if k not in done]
+    if workers <= 1 or len(todo) < 2:
+        for k in todo:
             done[k] = fly_runs(plan_path, scenario_yaml, controllers, seed, [k])[0]
             if on_run:
                 on_run(k, done[k])
     else:
-        chunks = [list(range(i, runs, workers * 4)) for i in range(workers * 4)]
-        chunks = [c for c in chunks if c]
+        size = max(1, len(todo) // (workers * 8))  # small tasks: parts and progress often
+        chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
         pool = new_pool(min(workers, len(chunks)))
         try:
             from concurrent.futures import as_completed

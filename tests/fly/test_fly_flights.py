@@ -198,3 +198,39 @@ def test_replan_never_applies_a_plan_before_its_solve_time(plan):
             assert not np.isfinite(e["applied"])  # a failed or late solve is never used
     assert r.extra["replans_applied"] == len(applied) >= 1, log
     assert r.success, r.end_value
+
+
+def test_a_resumed_study_keeps_its_finished_runs(plan_file, tmp_path, monkeypatch):
+    import supercav_cli.fly.study as study
+
+    args = ["fly", str(plan_file), "-s", "dispersed.yaml", "--runs", "4", "--seed", "3", "-q"]
+    res = CliRunner().invoke(app, args + ["-o", str(tmp_path / "whole.h5")])
+    assert res.exit_code == 0, res.output
+    real, flown = study.fly_runs, []
+
+    def interrupted_after_two(plan_path, scenario_yaml, controllers, seed, runs):
+        if len(flown) == 2:
+            raise KeyboardInterrupt
+        flown.extend(runs)
+        return real(plan_path, scenario_yaml, controllers, seed, runs)
+
+    monkeypatch.setattr(study, "fly_runs", interrupted_after_two)
+    out = tmp_path / "resumed.h5"
+    res = CliRunner().invoke(app, args + ["-o", str(out)])
+    assert res.exit_code == 130 and not out.exists(), res.output
+    assert sorted(p.name for p in (tmp_path / "resumed.h5.parts").iterdir()) == [
+        "manifest.json", "run_000000.pkl", "run_000001.pkl"]
+    # another seed is another study: refused, the parts stay
+    res = CliRunner().invoke(app, args[:-2] + ["9", "-o", str(out), "--resume"])
+    assert res.exit_code == 2 and "seed" in res.stderr, res.output
+    monkeypatch.setattr(study, "fly_runs", lambda *a: (flown.extend(a[-1]), real(*a))[1])
+    flown.clear()
+    res = CliRunner().invoke(app, args + ["-o", str(out), "--resume"])
+    assert res.exit_code == 0, res.output
+    assert sorted(flown) == [2, 3]  # only the runs that were missing
+    assert not (tmp_path / "resumed.h5.parts").exists()
+    with h5py.File(tmp_path / "whole.h5") as a, h5py.File(out) as b:
+        for group in ("lqr/states", "open-loop/states", "parameters"):
+            for name, ds in a[group].items():
+                if isinstance(ds, h5py.Dataset):
+                    assert np.array_equal(ds[()], b[group][name][()]), (group, name)
