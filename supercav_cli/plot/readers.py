@@ -14,6 +14,11 @@ A sweep file becomes ``{"kind": "sweep", "family", "parameter", "unit", "cases":
 ...] (file order), "summary": {column: (cases,) array}, "summary_cases": [names],
 "converged", "cases_total", "cases_done", "sweep_text"}``.
 
+A fly file (supercav fly) becomes ``{"kind": "fly", "family", "time" (N,), "plan": {state:
+(N,)}, "controllers": {name: {"states": {state: (runs, N)}, "commanded": {control: (runs,
+N)}, "figures": {figure: (runs,)}, "summary": {attr: value}}}, "bounds", "rates",
+"target": (N, 3) or None, "end_unit"}``.
+
 Every problem with the file is a ConfigError (exit code 2 on the command line).
 """
 
@@ -204,6 +209,8 @@ def _read_result(path):
             raise ConfigError(f"{path}: a trim file holds a single point, nothing to plot")
         if kind == "sweep":
             return _read_sweep(h5, path, config_yaml)
+        if kind == "fly":
+            return _read_fly(h5, path, config_yaml)
         if kind not in FAMILIES:
             raise ConfigError(f"{path}: unknown result kind '{kind}'")
         data = read_maneuver_group(h5, config_yaml, name=path.stem)
@@ -244,3 +251,38 @@ def _read_sweep(h5, path, config_yaml):
         "cases_done": int(h5.attrs.get("cases_done", len(cases))),
         "sweep_text": _plain(h5.attrs.get("sweep", "")),
     }
+
+
+def _read_fly(h5, path, config_yaml):
+    attrs = {k: _plain(v) for k, v in h5.attrs.items()}
+    names = [c.strip() for c in str(attrs.get("controllers", "")).split(",") if c.strip()]
+    if not names or "time" not in h5 or "plan" not in h5:
+        raise ConfigError(f"{path}: a damaged fly file (no controllers, /time or /plan)")
+    maneuver_yaml = attrs.get("maneuver_config", "")
+    bounds, rates, _ = control_bounds(config_yaml, maneuver_yaml)
+    time_ = h5["time"][()]
+    controllers = {}
+    for name in names:
+        g = h5[name]
+        controllers[name] = {
+            "states": _datasets(g["states"]),
+            "commanded": _datasets(g["commanded"]),
+            "figures": {k: v[()] for k, v in g.items() if isinstance(v, h5py.Dataset)
+                        and v.ndim == 1 and k != "run"},
+            "summary": {k: _plain(v) for k, v in g.attrs.items()}}
+    family = attrs.get("family")
+    target = None
+    if family == "track":
+        from supercav_cli.families.track import target_path
+
+        man = yaml.safe_load(maneuver_yaml) or {}
+        from supercav_cli.families.track import TrackSection
+
+        section = TrackSection.model_validate(man["track"])
+        target = target_path(section, section.angle_deg, time_)
+    return {"kind": "fly", "file": str(path), "family": family, "time": time_,
+            "plan": _datasets(h5["plan/states"]), "controllers": controllers,
+            "bounds": bounds, "rates": rates, "target": target,
+            "end_unit": controllers[names[0]]["summary"].get("end_unit", ""),
+            "scenario": attrs.get("scenario", "")}
+

@@ -61,6 +61,16 @@ def plot_file(path, outdir=None, fmt="png", overwrite=False):
     path = Path(path)
     outdir = Path(outdir) if outdir is not None else path.parent
     data = read_result(path)
+    if data["kind"] == "fly":
+        from supercav_cli.plot.fly_figures import FLY_FIGURES, fly_figures
+
+        check_targets(figure_paths(list(FLY_FIGURES), outdir, path.stem, fmt).values(),
+                      overwrite)
+        try:
+            figs = fly_figures(data)
+        except (KeyError, ValueError, IndexError, TypeError) as exc:
+            raise ConfigError(f"{path}: damaged supercav fly file ({exc})") from None
+        return save_figures(figs, outdir, path.stem, fmt, overwrite)
     names = list(MANEUVER_FIGURES) + (["summary"] if data["kind"] == "sweep" else [])
     check_targets(figure_paths(names, outdir, path.stem, fmt).values(), overwrite)
     try:

@@ -234,3 +234,33 @@ def test_a_resumed_study_keeps_its_finished_runs(plan_file, tmp_path, monkeypatc
             for name, ds in a[group].items():
                 if isinstance(ds, h5py.Dataset):
                     assert np.array_equal(ds[()], b[group][name][()]), (group, name)
+
+
+def test_plot_of_a_fly_file_draws_the_runs_the_misses_and_the_commands(plan_file, tmp_path):
+    from supercav_cli.plot.fly_figures import fly_figures
+    from supercav_cli.plot.readers import read_result
+
+    out = tmp_path / "f.h5"
+    res = CliRunner().invoke(app, ["fly", str(plan_file), "-s", "dispersed.yaml", "--runs", "3",
+                                   "-o", str(out), "-q"])
+    assert res.exit_code == 0, res.output
+    data = read_result(out)
+    figs = fly_figures(data)
+    lines = {ln.get_gid(): ln for ax in figs["fan"].axes for ln in ax.lines}
+    with h5py.File(out) as h5:
+        for c in ("open-loop", "lqr"):
+            for k in range(3):  # every run drawn, depth down (a dive)
+                ln = lines[f"{c}:run:{k}"]
+                assert np.allclose(ln.get_xdata(), h5[f"{c}/states/x"][k])
+                assert np.allclose(ln.get_ydata(), -h5[f"{c}/states/z"][k])
+            ecdf = next(ln for ax in figs["miss"].axes for ln in ax.lines
+                        if ln.get_gid() == f"{c}:ecdf")
+            assert np.allclose(np.sort(ecdf.get_xdata()), np.sort(h5[f"{c}/end_value"][()]))
+            assert ecdf.get_ydata().max() == pytest.approx(1.0)
+        assert np.allclose(lines["plan"].get_ydata(), -h5["plan/states/z"][()])
+    bounds = {ln.get_gid() for ax in figs["controls"].axes for ln in ax.lines}
+    assert {"bound:thrust:max", "bound:elevator:min"} <= bounds
+    res = CliRunner().invoke(app, ["plot", str(out), "-o", str(tmp_path / "figs")])
+    assert res.exit_code == 0, res.output
+    assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == [
+        "f-controls.png", "f-fan.png", "f-miss.png"]
