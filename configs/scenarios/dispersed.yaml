@@ -23,7 +23,7 @@ sensors:
 lqr:
   position: 0.5
   attitude_deg: 1.0
-  velocity: 0.5
+  velocity: 2.0          # m/s: a current's offset is not fought with sideslip (docs/fly.md)
   rate: 0.2
   control_fraction: 0.25
   final_factor: 10.0

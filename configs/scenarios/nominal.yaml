@@ -10,7 +10,7 @@ sensors: {rate_hz: 100.0}
 lqr:                     # Bryson's rule: the largest acceptable error and correction
   position: 0.5          # m
   attitude_deg: 1.0
-  velocity: 0.5          # m/s
+  velocity: 2.0          # m/s: a current's offset is not fought with sideslip (docs/fly.md)
   rate: 0.2              # rad/s
   control_fraction: 0.25 # of each control's range
   final_factor: 10.0

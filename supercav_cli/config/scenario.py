@@ -122,7 +122,9 @@ class LqrWeights(Strict):
 
     position: Range(0, 1e3) = 0.5  # m
     attitude_deg: Range(0, 90) = 1.0
-    velocity: Range(0, 100) = 0.5  # m/s
+    # m/s: loose, so that the velocity over ground that a current offsets is not fought
+    # with sideslip against the water (which tilts the cavity onto the transom)
+    velocity: Range(0, 100) = 2.0
     rate: Range(0, 100) = 0.2  # rad/s
     control_fraction: Range(0, 10) = 0.25  # of each control's range
     final_factor: Range(0, 1e6, lo_open=False) = 10.0  # x Q at the final time

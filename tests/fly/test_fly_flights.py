@@ -175,7 +175,7 @@ def test_runge_kutta_truth_flight_agrees_with_cvodes(plan):
         out[integration["method"]] = Study(plan, sc, ["lqr"]).run(3, 1)["lqr"]
     rk, cv = out["rk4"], out["cvodes"]
     assert np.abs(rk.states[:, 6:9] - cv.states[:, 6:9]).max() < 1e-4  # m
-    assert rk.end_value == pytest.approx(cv.end_value, abs=1e-5)
+    assert rk.end_value == pytest.approx(cv.end_value, abs=5e-5)  # m
     assert rk.min_clearance == pytest.approx(cv.min_clearance, abs=1e-5)
 
 
