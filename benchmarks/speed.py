@@ -12,7 +12,9 @@ Run:  python benchmarks/speed.py [--runs 5] [--only e2e,trim,radau,grid,replan] 
 - ``grid``: IPOPT's time per iteration of that Radau solve on uniform meshes of 80, 160, 320
   and 640 intervals (from the same continuation solution); target: linear in the intervals
   or better (time per iteration per interval at 640 <= at 80);
-- ``replan``: ``replan_figures()``, the hook for the re-plan figure (none yet).
+- ``replan``: re-plans of the 50 m dive from perturbed states along the plan, every 0.1 s,
+  each from the previous one (solve/replan.Replanner on 10 and 20 intervals, as the fly
+  command's replan controller), median solve time against the 30 ms target.
 
 Every command and every library measurement runs in its own fresh process (``--child``), as
 in suite.py, whose helpers this uses. The header gives the CPU model and the 1-minute load
@@ -95,7 +97,6 @@ def m_grid(intervals):
     return {"rows": rows}
 
 
-CHILDREN = {"m_radau": m_radau, "m_grid": m_grid}
 
 
 def run_child(name, **kwargs):
@@ -131,9 +132,62 @@ def _median_cmd(args, runs, tmp, name):
             "stderr_tail": res[-1]["stderr_tail"]}
 
 
-def replan_figures():
-    """The re-plan figure(s), to be added: a list of (label, measured, target, ok) rows."""
-    return []
+REPLAN_INTERVALS = (10, 20)
+REPLAN_TARGET_S = 0.030  # the dive; the intercept's: 0.150
+
+
+def m_replan(runs, intervals):
+    """Re-plans of the shipped 50 m dive (solve/replan.Replanner, the NLP built once on
+    ``intervals`` intervals): every 0.1 s along the plan from its state with w raised by
+    0.05 m/s and q by 0.01 rad/s, each from the previous re-plan (as the replan controller
+    does), ``runs`` passes; the solve times and iterations."""
+    import numpy as np
+
+    from supercav_cli import api
+    from supercav_cli.config.scenario import Scenario
+    from supercav_cli.fly.study import Plan, build_replanner
+
+    cfg, model = api.load_model()
+    tr = api.trim(cfg, model)
+    mcfg, src = api.load_maneuver("dive", cfg=cfg)
+    run = api.run_maneuver(cfg, model, mcfg, src, trim_result=tr)
+    plan = Plan(run.solution.trajectory, cfg, mcfg, model)
+    sc = Scenario.model_validate({"replan": {"intervals": intervals}})
+    replanner = build_replanner(plan, sc)
+    walls, iterations, ok = [], [], []
+    for _ in range(runs):
+        replanner.reset()
+        for t in np.arange(0.1, plan.t_final - 0.3, 0.1):
+            y, u = plan.reference(t)
+            y = y.copy()
+            y[2] += 0.05
+            y[4] += 0.01
+            r = replanner.solve(y, t, u)
+            walls.append(r.wall_time)
+            iterations.append(r.iterations)
+            ok.append(r.success)
+    return {"intervals": intervals, "walls_s": walls, "median_s": statistics.median(walls),
+            "iterations_median": statistics.median(iterations),
+            "converged": sum(ok), "solves": len(ok)}
+
+
+def replan_figures(runs=1):
+    """(label, measured, target, ok) rows of the dive's re-plans on each mesh size."""
+    rows = []
+    for n in REPLAN_INTERVALS:
+        r = run_child("m_replan", runs=runs, intervals=n)
+        if "error" in r:
+            rows.append((f"re-plan of the 50 m dive, {n} intervals", r["error"], "", "-"))
+            continue
+        rows.append((f"re-plan of the 50 m dive, {n} intervals (median of {r['solves']})",
+                     f"{1e3 * r['median_s']:.0f} ms ({r['iterations_median']:.0f} it median, "
+                     f"{r['converged']} of {r['solves']} converged)",
+                     f"<= {1e3 * REPLAN_TARGET_S:.0f} ms",
+                     "PASS" if r["median_s"] <= REPLAN_TARGET_S else "MISS"))
+    return rows
+
+
+CHILDREN = {"m_radau": m_radau, "m_grid": m_grid, "m_replan": m_replan}
 
 
 def sec_e2e(runs, tmp):
@@ -153,7 +207,7 @@ def sec_grid(runs, tmp):
 
 
 def sec_replan(runs, tmp):
-    return {"rows": replan_figures()}
+    return {"rows": replan_figures(max(1, runs // 5))}
 
 
 RUNNERS = {"e2e": sec_e2e, "trim": sec_trim, "radau": sec_radau, "grid": sec_grid,
@@ -210,10 +264,8 @@ def rows_of(results):
                 ratio <= TARGETS["grid_ratio"])
     r = results.get("replan")
     if r is not None:
-        if not r["rows"]:
-            add("re-plan", "not measured yet (replan_figures)")
-        for row in r["rows"]:
-            add(*row)
+        for label, value, target, verdict in r["rows"]:
+            out.append((label, value, target, verdict))
     return out
 
 
