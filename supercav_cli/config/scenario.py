@@ -74,6 +74,16 @@ class TruthParameters(Strict):
              "cg_shift", "sigma_scale", "thrust_efficiency")
 
 
+class Physics(Strict):
+    """Truth-model physics the plan may not have used. ``sigma``: ``as_plan``, or
+    ``ambient``: sigma from depth and speed with a fixed cavity pressure (the trim at the
+    configured sigma; environment.cavitation's depth, pressures and band) for a plan made with
+    sigma fixed. (The delayed cavity as truth is not offered: its flight is a
+    delay-differential one, which fly does not integrate.)"""
+
+    sigma: Literal["as_plan", "ambient"] = "as_plan"
+
+
 class Current(Strict):
     """A uniform current of the water (inertial frame, z up), steady plus a random walk."""
 
@@ -170,6 +180,7 @@ class Integration(Strict):
 class Scenario(Strict):
     description: str = ""
     parameters: TruthParameters = TruthParameters()
+    physics: Physics = Physics()
     current: Current = Current()
     initial_errors: InitialErrors = InitialErrors()
     actuators: Actuators = Actuators()

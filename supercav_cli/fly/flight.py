@@ -35,8 +35,10 @@ from supercav_cli.model.states import STATE
 POS, VEL, ATT = STATE.slices("position", "velocity", "attitude")
 
 
-def truth_params(params, world_parameters):
-    """ModelParams with a world's truth-model numbers (config/scenario.TruthParameters)."""
+def truth_params(params, world_parameters, cavitation=None):
+    """ModelParams with a world's truth-model numbers (config/scenario.TruthParameters);
+    ``cavitation``: the truth model's sigma law (model.params.CavitationParams) where the
+    plan's has none (sigma fixed)."""
     p = world_parameters
     veh, env = params.vehicle, params.environment
     fc, k = veh.fin_coefficients, p["fin_force_scale"]
@@ -50,7 +52,21 @@ def truth_params(params, world_parameters):
     env = replace(env, cavitation_number=env.cavitation_number * p["sigma_scale"],
                   cavitator_drag_coefficient=env.cavitator_drag_coefficient
                   * p["cavitator_drag_scale"])
+    if cavitation is not None and env.cavitation is None:
+        env = replace(env, cavitation=cavitation)
     return replace(params, vehicle=veh, environment=env)
+
+
+def ambient_cavitation(cfg):
+    """The sigma law of the model config's ``environment.cavitation`` with model: ambient and
+    a fixed cavity pressure (sigma from depth and speed; the trim at the configured sigma), for
+    a truth model whose plan had sigma fixed (config/physics.model_params builds the same)."""
+    from supercav_cli.model.params import CavitationParams
+
+    c = cfg.environment.cavitation
+    return CavitationParams("fixed", c.depth, c.atmospheric_pressure, c.vapour_pressure,
+                            cfg.trim.speed, c.sigma_min, c.sigma_max,
+                            c.ventilation.leakage_coefficient, c.min_submergence)
 
 
 class Plan:

@@ -20,7 +20,7 @@ import numpy as np
 
 from supercav_cli.config.scenario import CONTROLLERS
 from supercav_cli.fly import lqr
-from supercav_cli.fly.flight import Plan, TruthFlight, fly, truth_params
+from supercav_cli.fly.flight import Plan, TruthFlight, ambient_cavitation, fly, truth_params
 from supercav_cli.fly.world import sample
 from supercav_cli.problem.acceptance import Tolerances
 
@@ -308,6 +308,9 @@ class Study:
         self.gains = tracker_gains(plan, scenario) if tracked else None
         self.replanner = build_replanner(plan, scenario) if "replan" in self.names else None
         self._truth = {}
+        # sigma from depth and speed in the truth model (scenario.physics.sigma: ambient)
+        self.cavitation = ambient_cavitation(plan.cfg) \
+            if scenario.physics.sigma == "ambient" else None
 
     def truth(self, world_parameters):
         from supercav_cli.model.vehicle import VehicleModel
@@ -316,7 +319,8 @@ class Study:
         if key not in self._truth:
             if len(self._truth) > 4:  # dispersed worlds rarely repeat: keep few
                 self._truth.clear()
-            model = VehicleModel(truth_params(self.plan.model.params, world_parameters))
+            model = VehicleModel(truth_params(self.plan.model.params, world_parameters,
+                                              self.cavitation))
             self._truth[key] = TruthFlight(model, self.scenario,
                                            model.control_index("thrust"))
         return self._truth[key]

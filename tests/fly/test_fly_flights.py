@@ -264,3 +264,25 @@ def test_plot_of_a_fly_file_draws_the_runs_the_misses_and_the_commands(plan_file
     assert res.exit_code == 0, res.output
     assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == [
         "f-controls.png", "f-fan.png", "f-miss.png"]
+
+
+def test_a_fixed_sigma_plan_flown_where_sigma_follows_depth(plan):
+    """physics.sigma: ambient. Hand derivation: with the cavity pressure fixed so that the
+    trim flies at sigma_0, sigma = sigma_0 + rho g (depth - depth_0) / (rho V^2 / 2), so the
+    3 m dive ends at sigma_0 + 2 g 3 / V^2 (V: the cavitator's speed, ~ the trim's 85 m/s:
+    +0.0081, past the band's 0.025)."""
+    sc = scenario(physics={"sigma": "ambient"})
+    study = Study(plan, sc, ["open-loop"])
+    r = study.run(0, 0)["open-loop"]
+    truth = study.truth(r.parameters).model
+    assert truth.cavitation is not None and plan.model.cavitation is None
+    y_end, u_end = plan.trajectory.states[-1], plan.trajectory.controls[-1]
+    sigma = float(truth.sigma_function(y_end, u_end))
+    speed = float(np.linalg.norm(y_end[:3]))  # level trim at the end: ~ the cavitator's
+    sigma_0 = plan.model.sigma
+    expected = sigma_0 + 2 * 9.81 * (plan.y0[Z] - y_end[Z]) / speed**2
+    assert sigma == pytest.approx(expected, rel=2e-3)
+    assert sigma > truth.cavitation.sigma_max and r.sigma_out_of_band_time > 0
+    still = Study(plan, scenario(), ["open-loop"]).run(0, 0)["open-loop"]
+    assert still.sigma_out_of_band_time == 0.0
+    assert abs(r.end_value - still.end_value) > 1e-3  # the larger sigma changes the flight
