@@ -90,7 +90,7 @@ def flight_path_check(model, mcfg):
     constraint as the maneuver asks for it, the model's sigma band and submergence."""
     from supercav_cli.solve.verify import PathLimits
 
-    nc = mcfg.no_contact
-    limits = PathLimits(nc.kind if nc.enabled else None)
+    nc, v = mcfg.no_contact, mcfg.verification
+    limits = PathLimits(nc.kind if nc.enabled else None, v.sigma, v.position)
     return lambda trajectory, flown: limits.checks(model, trajectory, flown)
 

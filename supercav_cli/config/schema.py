@@ -595,6 +595,9 @@ class Verification(Strict):
     attitude_deg: Range(0, 90) = 0.2  # deg, rotation angle between flown and planned attitude
     velocity: Range(0, 50) = 0.05  # m/s, body velocity
     rate: Range(0, 50) = 0.05  # rad/s, body rates
+    # how far the flight's sigma may leave [sigma_min, sigma_max] (a plan may ride the band's
+    # edge: its flight then leaves it by the flight's own error, ~1e-6 on the ventilated dive)
+    sigma: Range(0, 0.1, lo_open=False) = 5e-4
 
     def tolerances(self):
         from supercav_cli.problem.acceptance import Tolerances

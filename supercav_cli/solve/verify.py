@@ -99,8 +99,9 @@ class PathCheck:
                                                  else self.value >= self.limit))
 
     def text(self):
-        return (f"flown {self.name} {self.value:.4g} {self.unit} "
-                f"({'above' if self.upper else 'below'} {self.limit:.4g} {self.unit})")
+        unit = f" {self.unit}" if self.unit else ""
+        return (f"flown {self.name} {self.value:.6g}{unit} "
+                f"({'above' if self.upper else 'below'} {self.limit:.6g}{unit})")
 
     def as_dict(self):
         return {"key": self.key, "name": self.name, "value": float(self.value), "limit": float(self.limit),
@@ -112,10 +113,14 @@ class PathLimits:
     """The path constraints a flight must keep: the transom off the cavity wall (the wall
     itself: the plan's margin is the plan's safety, not the flight's) when the maneuver asks
     for no contact, with the cavity the model has (the delayed one of the flown past where
-    the model has a memory); sigma inside its band and the CG below its highest position
-    where sigma follows depth and speed (model.cavitation)."""
+    the model has a memory); sigma inside its band (within ``sigma_slack``) and the CG below
+    its highest position (within ``z_slack``) where sigma follows depth and speed
+    (model.cavitation): a plan may ride those bounds, and its flight then leaves them by the
+    flight's own error."""
 
     no_contact: str = None  # "clearance" (h_p <= 0), "angle" (alpha_p <= critical), None
+    sigma_slack: float = 0.0  # how far sigma may leave its band
+    z_slack: float = 0.0  # m, how far the CG may rise above its highest position
 
     def checks(self, model, trajectory, flown):
         """[PathCheck] of the flown states (at the trajectory's points)."""
@@ -141,11 +146,12 @@ class PathLimits:
         c = model.cavitation
         if c is not None:
             sigma = out["sigma"]
-            checks.append(PathCheck("sigma_min", "lowest sigma", float(np.min(sigma)), c.sigma_min, "",
-                                    upper=False))
-            checks.append(PathCheck("sigma_max", "highest sigma", float(np.max(sigma)), c.sigma_max, ""))
+            checks.append(PathCheck("sigma_min", "lowest sigma", float(np.min(sigma)),
+                                    c.sigma_min - self.sigma_slack, "", upper=False))
+            checks.append(PathCheck("sigma_max", "highest sigma", float(np.max(sigma)),
+                                    c.sigma_max + self.sigma_slack, ""))
             checks.append(PathCheck("z_max", "highest CG position z", float(np.max(
-                flown[:, STATE.index("z")])), c.highest_z, "m"))
+                flown[:, STATE.index("z")])), c.highest_z + self.z_slack, "m"))
         return checks
 
 

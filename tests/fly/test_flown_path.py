@@ -58,3 +58,26 @@ def test_no_check_when_the_maneuver_asks_for_no_contact_constraint(plan):
     tr = plan.trajectory
     flown = pitched(tr.states, 2.0)
     assert PathLimits(None).checks(plan.model, tr, flown) == []
+
+
+def test_sigma_band_on_the_flight_at_its_boundary():
+    """Where sigma follows depth and speed (the ventilated cavity at the trim's gas flow): the
+    trim flown 30 m deeper has a sigma above the band's top (0.0297 > 0.025); the flight passes with a slack a hair above that excess and fails with one a
+    hair below (verification.sigma)."""
+    from supercav_cli import api
+    from supercav_cli.config.loader import package_config
+    from supercav_cli.problem.trajectory import Trajectory
+
+    cfg, model = api.load_model(package_config("ventilated.yaml"))
+    tr = api.trim(cfg, model)
+    y = np.tile(np.asarray(tr.state, float), (5, 1))
+    y[:, 8] -= 30.0  # 30 m deeper
+    s = np.linspace(0, 1, 5)
+    traj = Trajectory(1.0, s, y, "linear", s, np.tile(tr.controls, (5, 1)))
+    sigma = PathLimits().checks(model, traj, y)[1].value
+    excess = sigma - model.cavitation.sigma_max
+    assert excess > 0.004
+    for slack, ok in ((excess + 1e-9, True), (excess - 1e-9, False)):
+        checks = PathLimits(sigma_slack=slack, z_slack=1.0).checks(model, traj, y)
+        by_key = {c.key: c for c in checks}
+        assert by_key["sigma_max"].ok is ok and by_key["sigma_min"].ok and by_key["z_max"].ok

@@ -27,7 +27,10 @@ from supercav_cli.config.physics import build_model
 from supercav_cli.plot.readers import read_result
 from supercav_cli.solve.verify import fly
 
-pytestmark = pytest.mark.slow
+# the report behind every test here takes 13 min alone on the 2-core AMD machine, beyond the
+# suite's 900 s per-test guard when the machine is busy: a longer guard (no wall time is
+# asserted, a hang still fails)
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(2700)]
 REFERENCE = json.loads((Path(__file__).parents[1] / "reference" /
                         "shipped_results.json").read_text())
 SWEEPS = tuple(REFERENCE["sweeps"])

@@ -240,12 +240,19 @@ def test_random_kills(tmp_path, durations):
 
 def test_concurrent_writers_leave_one_complete_file(tmp_path):
     """Two dives (3 m and 4 m) written to the same path with --overwrite at the same time:
-    the file is one of the two complete results, never a mix."""
+    the file is one of the two complete results, never a mix. One of them holds the output's
+    lock (io/files.lock_output); the other is refused with exit code 4 (or, started after
+    the first ended, replaces its file whole)."""
     procs = [start(tmp_path, "dive", "--depth", depth, "--nodes", 20, "-o", "same.h5",
                    "--overwrite", "-q") for depth in (3, 4)]
+    codes = []
     for proc in procs:
         _, stderr = proc.communicate(timeout=300)
-        assert proc.returncode == 0, stderr
+        codes.append(proc.returncode)
+        assert proc.returncode in (0, 4), stderr
+        if proc.returncode == 4:
+            assert "another supercav run is writing this output" in stderr, stderr
+    assert 0 in codes
     assert check_folder(tmp_path) == {"same.h5": "dive"}
     with h5py.File(tmp_path / "same.h5") as h5:
         assert h5.attrs["converged"]
