@@ -882,8 +882,13 @@ def fly(
         results = run_study(plan, scenario_yaml, names, n, seed, workers, progress, kept)
         summaries = {c: summary(rs) for c, rs in results.items()}
         wall = time_.perf_counter() - start
+        gains = None
+        if {"lqr", "replan"} & set(names):  # the tracker's gains, as the workers made them
+            from supercav_cli.fly.study import tracker_gains
+
+            gains = tracker_gains(plan_obj, sc)
         store.write_study(out, plan, plan_obj, scenario_yaml, seed, results, summaries,
-                          command_line(), overwrite)
+                          command_line(), overwrite, gains)
         parts.remove()  # the output holds every run now
         if json_out:
             typer.echo(json.dumps({"output": str(out), "plan": str(plan),

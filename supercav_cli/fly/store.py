@@ -40,8 +40,9 @@ PARAMETER_UNITS = {"cg_shift": "m"}
 
 
 def write_study(path, plan_path, plan, scenario_yaml, seed, results, summaries, command_line,
-                overwrite=False):
-    """Write a finished study: ``results`` {controller: [RunResult by run]}."""
+                overwrite=False, gains=None):
+    """Write a finished study: ``results`` {controller: [RunResult by run]}; ``gains``: the
+    LQR's (fly/lqr.Gains), stored under /lqr_gains."""
     controllers = list(results)
     first = results[controllers[0]]
     n, time = len(first), first[0].time
@@ -64,6 +65,24 @@ def write_study(path, plan_path, plan, scenario_yaml, seed, results, summaries, 
             hdf5._dataset(plan_group, name, ref[:, i], STATE.unit(name), f"planned {name}")
         for controller, runs in results.items():
             _write_controller(h5.create_group(controller), plan, runs, summaries[controller])
+        if gains is not None:
+            _write_gains(h5.create_group("lqr_gains"), plan, gains)
+
+
+def _write_gains(group, plan, gains):
+    """The tracker's gains K_k (du = -K_k s_k; s: the 12 tracking errors of fly/errors.py,
+    then the actuator deviations and the corrections under way when the design has them)."""
+    from supercav_cli.fly.errors import ERROR_NAMES
+
+    k = np.asarray(gains.gains)
+    hdf5.time_scale(group, gains.times, name="sample", long_name="controller sample time")
+    hdf5.index_scale(group, "control", k.shape[1], "control: " +
+                     ", ".join(plan.model.control_names))
+    hdf5.index_scale(group, "design_state", k.shape[2], "design state: " +
+                     ", ".join(ERROR_NAMES) + " (then actuator deviations, past corrections)")
+    hdf5._dataset(group, "gains", k, "control unit per state unit",
+                  "LQR gain K_k of each sample: du = -K_k s", ("sample", "control",
+                                                              "design_state"))
 
 
 def _write_controller(group, plan, runs, summary):

@@ -131,6 +131,12 @@ def test_same_seed_same_runs_with_one_and_two_workers(plan_file, tmp_path):
                     assert np.array_equal(ds[()], b[group][name][()], equal_nan=True), name
         assert a["lqr/success"].shape == (3,) and a["lqr/states/z"].shape[0] == 3
         assert a.attrs["kind"] == "fly"
+        # the stored gains are the ones the tracker flew with (computed again here)
+        from supercav_cli.fly.study import tracker_gains
+
+        gains = tracker_gains(load_plan(plan_file), load_scenario("dispersed.yaml")[0])
+        assert np.array_equal(a["lqr_gains/gains"][()], gains.gains)
+        assert np.allclose(a["lqr_gains/sample"][()], gains.times)
 
 
 @pytest.mark.parametrize("text,needles", [
