@@ -18,7 +18,7 @@ runs with lqr take <= 180 s on 2 workers.
 import argparse
 import json
 import os
-import platform
+import sys
 import time
 from pathlib import Path
 
@@ -27,17 +27,10 @@ import yaml
 from supercav_cli.config.loader import load_scenario
 from supercav_cli.fly.study import load_plan, run_study, summary
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import suite  # noqa: E402  (the house helpers: machine_info)
+
 TARGETS = {"lqr_intercept_success": 0.99, "replan_rate_hz": 10.0, "lqr_intercept_200_s": 180.0}
-
-
-def cpu_model():
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def study(plan_path, scenario_yaml, controllers, runs, workers):
@@ -74,7 +67,8 @@ def main():
     sc, path = load_scenario(args.scenario)
     scenario_yaml = yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False)
     controllers = args.controller or ["open-loop", "lqr"]
-    meta = {"cpu": cpu_model(), "cpus": os.cpu_count(), "load_start": os.getloadavg()[0],
+    meta = {"cpu": suite.machine_info(False, ("fly",)).get("cpu_model", "unknown"),
+            "cpus": os.cpu_count(), "load_start": os.getloadavg()[0],
             "scenario": str(path), "runs": args.runs, "workers": args.workers}
     print(f"# {meta['cpu']} ({meta['cpus']} cores), load {meta['load_start']:.2f}; "
           f"{path.name}, {args.runs} runs, {args.workers} workers")

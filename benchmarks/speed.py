@@ -41,10 +41,10 @@ TARGETS = {"e2e_s": 1.5, "trim_s": 0.6, "radau_s": 0.15, "grid_ratio": 1.0}
 
 
 # ============================================================================ children
-def m_radau(runs):
-    """The 50 m dive: continuation as the CLI does it, then ``runs`` Radau solves of the built
-    NLP from the continuation's solution (the first solve, which also builds nothing more,
-    is timed like the others)."""
+def _dive_continuation():
+    """(FamilySolver, maneuver config, continuation solution at DEPTH, value reached): the 50
+    m dive's NLPs built and its midpoint continuation solved as the CLI does, staged for the
+    final solve."""
     from supercav_cli import api
     from supercav_cli.solve.continuation import continuation
 
@@ -55,6 +55,14 @@ def m_radau(runs):
     c = mcfg.continuation
     m50, _, reached = continuation(fam.solve_at, DEPTH, 0.0, c.first_step, c.step, c.min_step)
     fam._stage(final=True)
+    return fam, mcfg, m50, reached
+
+
+def m_radau(runs):
+    """The 50 m dive: continuation as the CLI does it, then ``runs`` Radau solves of the built
+    NLP from the continuation's solution (the first solve, which also builds nothing more,
+    is timed like the others)."""
+    fam, mcfg, m50, reached = _dive_continuation()
     solver = fam.solver_on(fam.next_mesh)
     walls, sols = [], []
     for _ in range(runs):
@@ -73,15 +81,8 @@ def m_grid(intervals):
     """IPOPT's time per iteration of the 50 m Radau dive on uniform meshes, each from the
     continuation's solution."""
     from supercav_cli import api
-    from supercav_cli.solve.continuation import continuation
 
-    cfg, model = api.load_model()
-    tr = api.trim(cfg, model)
-    mcfg, src = api.load_maneuver("dive")
-    fam = api.FamilySolver(model, tr, mcfg, src)
-    c = mcfg.continuation
-    m50, _, _ = continuation(fam.solve_at, DEPTH, 0.0, c.first_step, c.step, c.min_step)
-    fam._stage(final=True)
+    fam, mcfg, m50, _ = _dive_continuation()
     rows = []
     for n in intervals:
         mesh = api.grid_mesh(mcfg.grid, mcfg.transcription, intervals=n)

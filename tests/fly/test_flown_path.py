@@ -4,25 +4,9 @@ Boundary: the flown body velocity turned until the transom just touches the wall
 less passes, a hair more fails."""
 
 import numpy as np
-import pytest
-from typer.testing import CliRunner
 
-from supercav_cli.cli import app
-from supercav_cli.fly.study import load_plan
 from supercav_cli.solve.verify import PathLimits, compare
 
-from helpers.cli import maneuver_file
-
-
-@pytest.fixture(scope="module")
-def plan(tmp_path_factory):
-    d = tmp_path_factory.mktemp("plan")
-    m = maneuver_file(d, "m.yaml", **{"grid.intervals": 8, "continuation.intervals": 10,
-                                      "compiled_code.enabled": False})
-    res = CliRunner().invoke(app, ["dive", "--depth", "3", "-m", str(m), "-o",
-                                   str(d / "dive.h5"), "-q"])
-    assert res.exit_code == 0, res.output
-    return load_plan(d / "dive.h5")
 
 
 def pitched(states, dw):

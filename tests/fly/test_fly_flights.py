@@ -16,25 +16,8 @@ from supercav_cli.model.states import STATE
 from supercav_cli.results import verify_file
 from supercav_cli.solve.verify import compare
 
-from helpers.cli import maneuver_file
 
 Z = STATE.index("z")
-
-
-@pytest.fixture(scope="module")
-def plan_file(tmp_path_factory):
-    d = tmp_path_factory.mktemp("plan")
-    m = maneuver_file(d, "m.yaml", **{"grid.intervals": 8, "continuation.intervals": 10,
-                                      "compiled_code.enabled": False})
-    res = CliRunner().invoke(app, ["dive", "--depth", "3", "-m", str(m), "-o",
-                                   str(d / "dive.h5"), "-q"])
-    assert res.exit_code == 0, res.output
-    return d / "dive.h5"
-
-
-@pytest.fixture(scope="module")
-def plan(plan_file):
-    return load_plan(plan_file)
 
 
 def scenario(**sections):

@@ -171,7 +171,7 @@ def test_the_cavity_physics_variants_beside_the_paper(report):
     vent = summary("ventilated-dives")
     assert vent["peak_ventilation_m3_s"] > 0.4175  # more gas than the trim's to go deeper
     assert 0.01 - 1e-6 <= vent["sigma_range"][0] <= vent["sigma_range"][1] <= 0.025 + 1e-6
-    plane = summary("planing-dives")
+    plane = summary("planing-dives")  # duration_s below: maneuver final times T, not wall times
     assert plane["contact"] and plane["peak_planing_force_N"] > 100.0
     assert plane["duration_s"] < summary("ventilated-dives")["duration_s"] + 1.0
     paper50 = [c for c in data["dives"]["cases"] if c["value"] == 50.0][0]["summary"]
