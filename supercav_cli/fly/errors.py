@@ -10,7 +10,6 @@ against ``y_ref`` is ``x`` (exact for any |dtheta| < 2).
 """
 
 import casadi as ca
-import numpy as np
 
 from supercav_cli.model.states import STATE
 
@@ -54,23 +53,6 @@ def compose(x, y_ref):
         for k, i in enumerate(range(sl.start, sl.stop)):
             out[i] = value[k]
     return ca.vertcat(*out)
-
-
-def _functions():
-    y, y_ref = ca.SX.sym("y", len(STATE)), ca.SX.sym("y_ref", len(STATE))
-    return ca.Function("tracking_error", [y, y_ref], [error(y, y_ref)])
-
-
-_ERROR = None
-
-
-def error_numeric(y, y_ref):
-    """The error of rows of states against rows of reference states, (N, 12) numbers."""
-    global _ERROR
-    if _ERROR is None:
-        _ERROR = _functions()
-    y, y_ref = np.atleast_2d(y), np.atleast_2d(y_ref)
-    return np.array(_ERROR.map(len(y))(y.T, y_ref.T).full()).T
 
 
 def error_dynamics(dynamics):

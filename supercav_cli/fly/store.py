@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from supercav_cli.config.loader import dump_config
 from supercav_cli.config.scenario import TruthParameters
 from supercav_cli.io import hdf5
 from supercav_cli.model.states import STATE, control_unit
@@ -47,9 +48,9 @@ def write_study(path, plan_path, plan, scenario_yaml, seed, results, summaries, 
     first = results[controllers[0]]
     n, time = len(first), first[0].time
     with hdf5.atomic_h5(path, overwrite) as h5:
-        hdf5.write_root_attrs(h5, "fly", command_line, _dump(plan.cfg), "", True, extra={
+        hdf5.write_root_attrs(h5, "fly", command_line, dump_config(plan.cfg), "", True, extra={
             "plan": str(plan_path), "family": plan.mcfg.family,
-            "maneuver_config": _dump(plan.mcfg), "scenario": scenario_yaml, "seed": int(seed),
+            "maneuver_config": dump_config(plan.mcfg), "scenario": scenario_yaml, "seed": int(seed),
             "runs": n, "controllers": ", ".join(controllers), "summary": json.dumps(summaries)})
         hdf5.index_scale(h5, "run", n, "run of the study (its world: seed, run)")
         hdf5.time_scale(h5, time, long_name="time since the start of the maneuver")
@@ -120,12 +121,6 @@ REPLAN_FIGURES = (
     ("solve_time_median", "s", "median solve time of the run's re-plans"),
     ("solve_time_max", "s", "longest solve time of the run's re-plans"),
 )
-
-
-def _dump(config):
-    import yaml
-
-    return yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False, width=100)
 
 
 def digest(path):

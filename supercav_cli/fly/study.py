@@ -20,7 +20,8 @@ import numpy as np
 
 from supercav_cli.config.scenario import CONTROLLERS
 from supercav_cli.fly import lqr
-from supercav_cli.fly.flight import Plan, TruthFlight, ambient_cavitation, fly, truth_params
+from supercav_cli.fly.flight import (Plan, TruthFlight, ambient_cavitation, error_of, fly,
+                                     truth_params)
 from supercav_cli.fly.world import sample
 from supercav_cli.problem.acceptance import Tolerances
 
@@ -146,8 +147,6 @@ class ReplanTracker:
         self.last_command = None
 
     def correction(self, k, t, x_hat, y_hat, u_ref, actuators):
-        from supercav_cli.fly.flight import error_of
-
         if self.pending is not None and t >= self.pending[0] - 1e-12:
             self.active = self.pending[1:]
             self.log[-1]["applied"] = t
