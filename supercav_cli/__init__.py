@@ -9,3 +9,5 @@ Layers (each folder one of them):
 """
 
 __version__ = "0.1.0"
+
+from supercav_cli.io.reader import open_result  # noqa: E402,F401  (a result file as a DataTree)

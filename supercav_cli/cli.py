@@ -171,6 +171,8 @@ def trim(
     overwrite: bool = Flag("--overwrite", help="Replace an existing output file."),
     quiet: bool = Flag("--quiet", "-q", help="Print nothing on success."),
     json_out: bool = Flag("--json", help="Print the trim as JSON."),
+    dry_run: bool = Flag("--dry-run", help="Check the config and the output, print the "
+                         "resolved config and the trim NLP's size, and exit (nothing solved)."),
 ):
     """Level steady flight at the given speed; prints the trim table and writes HDF5."""
     with handled_errors(json_out):
@@ -182,6 +184,9 @@ def trim(
         check_output(output, overwrite)
         output = Path(output)
         model = api.build_model(cfg)
+        if dry_run:
+            print_trim_dry_run(output, cfg, api.trim_nlp_size(cfg, model), json_out)
+            return
         result = api.trim(cfg, model)
         results.write_trim(output, cfg, model, result, command_line(), overwrite)
         if json_out:
@@ -287,10 +292,11 @@ def check_outputs(output, overwrite):
 
 
 def solve_and_write(family, values, options, config, maneuver, speed, output, overwrite,
-                    quiet, json_out):
+                    quiet, json_out, dry_run=False):
     """The work every maneuver command shares: validate everything, trim, continuation,
     final solve and refinement, write, report. ``values``: {maneuver-file key: (value,
-    option)}; ``options``: the family's own options {name: value}."""
+    option)}; ``options``: the family's own options {name: value}; ``dry_run``: stop after
+    the checks and print what would be solved (print_dry_run)."""
     from supercav_cli import api
 
     # every input is validated (YAML only), then the outputs are checked, before the vehicle's
@@ -301,6 +307,9 @@ def solve_and_write(family, values, options, config, maneuver, speed, output, ov
     output = Path(output)
     model = api.build_model(cfg)
     mcfg = api.apply_options(mcfg, model, options)
+    if dry_run:
+        print_dry_run(output, cfg, mcfg, api.nlp_sizes(cfg, model, mcfg, source), json_out)
+        return
     p = family.primary
     if not quiet:
         typer.echo(f"{family.name} to {p.name} {mcfg.section_value():g} {p.unit}: trim, "
@@ -311,6 +320,50 @@ def solve_and_write(family, values, options, config, maneuver, speed, output, ov
     except api.ManeuverNotConverged as exc:
         report_not_converged(exc, output, cfg, model, overwrite, json_out)
     finish_run(run, output, cfg, model, overwrite, quiet, json_out)
+
+
+def print_trim_dry_run(output, cfg, size, json_out):
+    """trim --dry-run: the resolved model config and the trim NLP's size."""
+    import json
+
+    from supercav_cli.config.loader import dump_config
+
+    if json_out:
+        typer.echo(json.dumps({"dry_run": True, "output": str(output), "nlps": [size],
+                               "config": cfg.model_dump(mode="json")}, indent=2))
+        return
+    typer.echo(f"# dry run: trim at {cfg.trim.speed:g} m/s, nothing solved, nothing written "
+               f"(the output would be {output})")
+    typer.echo(f"# trim NLP: {size['variables']} variables (pitch, roll, controls), "
+               f"{size['constraints']} constraints")
+    typer.echo("# ---- model config (resolved) ----")
+    typer.echo(dump_config(cfg).rstrip())
+
+
+def print_dry_run(output, cfg, mcfg, sizes, json_out):
+    """--dry-run: the resolved configs, the NLPs' sizes and the output that a run would
+    write; nothing is solved but the trim, nothing written."""
+    import json
+
+    from supercav_cli.config.loader import dump_config
+
+    if json_out:
+        typer.echo(json.dumps({"dry_run": True, "output": str(output),
+                               "nlps": [s.as_dict() for s in sizes],
+                               "config": cfg.model_dump(mode="json"),
+                               "maneuver_config": mcfg.model_dump(mode="json")}, indent=2))
+        return
+    typer.echo(f"# dry run: {mcfg.family}, nothing solved but the trim, nothing written "
+               f"(the output would be {output})")
+    for s in sizes:
+        typer.echo(f"# {s.role + ' NLP':<22s} {s.transcription}, {s.intervals} intervals: "
+                   f"{s.variables} variables, {s.constraints} constraints, "
+                   f"{s.jacobian_nonzeros} Jacobian and {s.hessian_nonzeros} Hessian "
+                   f"nonzeros")
+    typer.echo("# ---- model config (resolved) ----")
+    typer.echo(dump_config(cfg).rstrip())
+    typer.echo("# ---- maneuver config (resolved) ----")
+    typer.echo(dump_config(mcfg).rstrip())
 
 
 def finish_run(run, output, cfg, model, overwrite, quiet, json_out, extra=None):
@@ -433,8 +486,8 @@ def maneuver_command(family):
                                                       metavar=metavar))
 
     def flag(*flags, help):
-        return inspect.Parameter(flags[0].lstrip("-"), inspect.Parameter.KEYWORD_ONLY,
-                                 default=Flag(*flags, help=help))
+        return inspect.Parameter(flags[0].lstrip("-").replace("-", "_"),
+                                 inspect.Parameter.KEYWORD_ONLY, default=Flag(*flags, help=help))
 
     params, annotations, numbers = [], {}, {}
     for p in family.all_parameters():
@@ -468,6 +521,8 @@ def maneuver_command(family):
         (flag("--overwrite", help="Replace an existing output file."), bool),
         (flag("--quiet", "-q", help="No progress or summary."), bool),
         (flag("--json", help="Print the summary as JSON."), bool),
+        (flag("--dry-run", help="Check every input and the output, print the resolved "
+              "configs and the NLPs' sizes, and exit (only the trim is solved)."), bool),
     ]
     for param, annotation in common:
         params.append(param)
@@ -484,7 +539,7 @@ def maneuver_command(family):
                        for o in family.options}
             solve_and_write(family, values, options, kwargs["config"], kwargs["maneuver"],
                             kwargs["speed"], kwargs["output"], kwargs["overwrite"],
-                            kwargs["quiet"], kwargs["json"])
+                            kwargs["quiet"], kwargs["json"], kwargs["dry_run"])
 
     command.__signature__ = inspect.Signature(params)
     command.__annotations__ = annotations
