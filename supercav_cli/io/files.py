@@ -19,15 +19,17 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from supercav_cli import interrupt
-from supercav_cli.errors import OutputError
+from supercav_cli.errors import ConfigError, OutputError
 
 
-def check_output(path, overwrite, what="--output"):
+def check_output(path, overwrite, what="--output", result_file=False):
     """Fail early, before any work, if writing ``path`` would be refused at the end: an empty
     name, a folder, something that is not a regular file (a device, a FIFO: never replaced,
     even with --overwrite), an existing file without ``overwrite``, a folder that cannot be
     created or written, or another run writing it (``lock_output``: taken here, before the
-    existence check, and held until ``release_outputs``)."""
+    existence check, and held until ``release_outputs``). ``result_file``: an HDF5 result
+    named by the user, which must end in .h5 (ConfigError) and whose folder must exist unless
+    it is the default outputs/ (_missing_result_folder)."""
     text = str(path)
     if not text.strip():
         raise OutputError(f"{what}: empty file name (allowed: a file name, e.g. "
@@ -50,10 +52,30 @@ def check_output(path, overwrite, what="--output"):
         if not stat.S_ISREG(info.st_mode):
             raise OutputError(f"{path}: exists and is not a regular file (a device, FIFO or "
                               f"socket is never replaced, not even with --overwrite)")
+    if result_file and path.suffix.lower() != ".h5":
+        raise ConfigError(f"{what}: {path}: not an HDF5 file name (allowed: a name ending in "
+                          f".h5, e.g. {path.name.rstrip('.') or 'result'}.h5)")
+    if info is not None:
         if not overwrite:
             raise OutputError(f"{path}: file exists; pass --overwrite to replace it or choose "
                               f"another {what}")
     check_folder(path.parent)
+    if result_file:
+        _missing_result_folder(path, what)
+
+
+DEFAULT_FOLDER = "outputs"  # the default results folder, relative to the current one
+
+
+def _missing_result_folder(path, what):
+    """A result file's folder must exist, but for the default ``outputs/`` of the current
+    folder (made when the file is written): a misspelt path must not silently grow a tree of
+    folders."""
+    folder = path.parent
+    if not folder.exists() and os.path.abspath(folder) != os.path.abspath(DEFAULT_FOLDER):
+        raise OutputError(f"{path}: the folder {folder} does not exist (only {DEFAULT_FOLDER}/ "
+                          f"is made when missing); create it first (mkdir -p {folder}) or "
+                          f"choose another {what}")
 
 
 # ----------------------------------------------------------------------------- output locks

@@ -191,3 +191,22 @@ def test_a_run_s_world_depends_only_on_seed_and_run():
     assert np.array_equal(a.current, b.current)
     assert sample(sc, 4, 18).parameters != a.parameters
     assert sample(sc, 5, 17).parameters != a.parameters
+
+
+def test_fly_and_rerun_refuse_a_bad_output_name_before_any_work(plan_file, tmp_path,
+                                                                  monkeypatch):
+    """The result-file rule of every command (tests/cli/test_output_names.py): .h5, and a
+    folder that exists unless it is the default outputs/."""
+    from typer.testing import CliRunner
+
+    from helpers.cli import forbid_solves
+    from supercav_cli.cli import app
+
+    monkeypatch.chdir(tmp_path)
+    forbid_solves(monkeypatch)
+    for command in ("fly", "rerun"):
+        res = CliRunner().invoke(app, [command, str(plan_file), "-o", "a/b.h5"])
+        assert res.exit_code == 4 and "the folder a does not exist" in res.stderr, res.stderr
+        res = CliRunner().invoke(app, [command, str(plan_file), "-o", "fly.json"])
+        assert res.exit_code == 2 and "not an HDF5 file name" in res.stderr, res.stderr
+    assert list(tmp_path.iterdir()) == []
