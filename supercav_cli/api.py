@@ -552,8 +552,8 @@ class FamilySolver:
             spent, iterations = time.perf_counter() - start, solution.nlp.iterations
             if on_stage:
                 on_stage(Stage(value, solution.success, solution.status, iterations, spent,
-                               solution.t_final, note=f"{self.mcfg.transcription.label()}, "
-                               f"{solver.mesh.n} intervals"))
+                               solution.t_final, note=f"final solve, "
+                               f"{self.mcfg.transcription.label()}, {solver.mesh.n} intervals"))
         if not solution.success:
             check = flight_check(solution.trajectory, self.simulator, tolerances(self.mcfg),
                                  self.end_condition(value), self.path_check())

@@ -210,13 +210,11 @@ def trim(
 
 
 def _progress(quiet, unit, name):
-    def on_stage(stage):
-        if not quiet:
-            mark = "ok " if stage.success else "FAILED"
-            what = stage.note or f"continuation {name} {stage.value:8.3f} {unit}"
-            typer.echo(f"  {what}: {mark} {stage.status}, {stage.iterations} it, "
-                       f"{stage.wall_time:.2f} s, T = {stage.t_final:.4f} s", err=True)
-    return on_stage
+    """The on_stage callback of a maneuver: each solver step with its number and the elapsed
+    time, on stderr (supercav_cli/progress.py)."""
+    from supercav_cli.progress import ManeuverProgress
+
+    return ManeuverProgress(name, unit, quiet).on_stage
 
 
 def _print_summary(summary, path):
@@ -592,27 +590,20 @@ def sweep(
             raise ConfigError(f"{file}: file not found")
         out = output if output is not None else str(Path("outputs") / f"{file.stem}.h5")
 
-        def on_case(name, row):
-            if not quiet:
-                mark = ("ok " if row.get("verified") else "NOT VERIFIED" if row["converged"]
-                        else "FAILED")
-                why = "; ".join((row.get("diagnostics") or
-                                 row.get("verification_failures") or [])[:1])
-                typer.echo(f"  {name} value {row['value']:g}: {mark} T = {row['duration_s']:.4f}"
-                           f" s, {row['iterations_total']} it, {row['solve_time_s']:.2f} s"
-                           f"{' (' + why + ')' if why else ''}", err=True)
-
         from supercav_cli import interrupt
+        from supercav_cli.progress import SweepProgress
         from supercav_cli.sweep import saved_state
 
         # a signal that lands outside the sweep's own handler (e.g. just after a merge, or
         # while the table is printed) still says what is saved and whether --resume goes on
         with interrupt.describing(lambda: saved_state(out, file)):
-            rows, wall = run_sweep(file, out, workers, scheduler, resume, overwrite,
-                                   command_line(), on_case,
-                                   on_resume=None if quiet else
-                                   lambda text: typer.echo(f"  {text}", err=True),
-                                   dask_timeout=connect_timeout)
+            # on stderr (stdout is the table or the JSON); the progress bar of a terminal is
+            # gone before the table is printed
+            with SweepProgress(quiet) as progress:
+                rows, wall = run_sweep(file, out, workers, scheduler, resume, overwrite,
+                                       command_line(), progress.case,
+                                       on_resume=progress.note, dask_timeout=connect_timeout,
+                                       on_start=progress.start, on_stage=progress.stage)
             _report_sweep(rows, out, wall, quiet, json_out)
 
 

@@ -6,6 +6,7 @@ its last stored case, seeded by that case's stored plan (read back from the outp
 resume does not solve again what is saved.
 """
 
+import json
 import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -13,6 +14,7 @@ from pathlib import Path
 
 from supercav_cli import interrupt
 from supercav_cli.errors import ConfigError, OutputError
+from supercav_cli.progress import SweepPlan, stage_text
 from supercav_cli.sweep import store
 from supercav_cli.sweep.config import check_sweep, load_sweep, resolve, settings_overrides
 
@@ -39,7 +41,7 @@ def _configs(sweep, sweep_path, resolved):
 
 
 def run_chain(sweep_path, chain_index, parts_dir, on_written=None, resolved=None, skip=0,
-              seed_from=None, kept=()):
+              seed_from=None, kept=(), on_stage=None, log_events=False):
     """Solve one chain (in whatever process runs it); write each case as a part file.
 
     ``skip``: the first cases of the chain are stored already; the chain continues from the
@@ -48,7 +50,10 @@ def run_chain(sweep_path, chain_index, parts_dir, on_written=None, resolved=None
     that the chain went on past); they are not solved again.
     Returns the case names written. Everything is loaded from files, so the function can run
     in a fresh process or on a Dask worker. ``on_written(name)`` is called after each part
-    (the serial sweep merges there: IPOPT holds the GIL, so a merging thread would starve)."""
+    (the serial sweep merges there: IPOPT holds the GIL, so a merging thread would starve).
+    Progress: ``on_stage(name, text)`` hears each solver step of case ``name`` in this
+    process; ``log_events`` appends the steps and the finished cases to the chain's event file
+    in ``parts_dir`` instead, for the sweep's own process to read (a worker process)."""
     from supercav_cli import api
 
     sweep, _ = load_sweep(sweep_path)
@@ -70,20 +75,84 @@ def run_chain(sweep_path, chain_index, parts_dir, on_written=None, resolved=None
     names = [(n, v) for n, v in names[skip:] if n not in kept]
     by_value = {v: n for n, v in names}
     written = []
+    events = events_path(parts_dir, chain_index) if log_events else None
+    # the parameter the continuation steps march in: the family's own until a case of a sweep
+    # over another number is reached (api.run_family), then the swept one
+    swept, primary = sweep.swept(), api.family_of(sweep.family).primary
+    marching = {"on": swept if swept is primary or (seed and len(seed) > 2) else primary}
+
+    def stage(st):
+        name = names[len(written)][0]  # the cases are solved in turn: the first unwritten
+        text = stage_text(st, marching["on"].name, marching["on"].unit)
+        if events is not None:
+            _append_event(events, {"case": name, "stage": text})
+        else:
+            on_stage(name, text)
 
     def write(run):
         name = by_value[run.target]
         written.append(store.write_part(parts_dir, name, run.target, cfg, model, run))
+        if abs(run.reached - run.target) < 1e-12:
+            marching["on"] = swept
+        if events is not None:  # after the part: a reader that sees the event finds it
+            _append_event(events, {"case": name, "done": True})
         if on_written:
             on_written(name)
 
     try:
         api.run_family(cfg, model, mcfg, source, [v for _, v in names], trim_result=tr,
                        seed=seed, on_run=write, parameter=sweep.parameter,
-                       keep_going=sweep.after_failure == "continue")
+                       keep_going=sweep.after_failure == "continue",
+                       on_stage=stage if on_stage or events else None)
     except api.ManeuverNotConverged as exc:  # after_failure: stop; kept (flagged)
         write(exc.run)
     return written
+
+
+# ------------------------------------------------------------------- progress from the workers
+# A chain that runs in another process (a local worker or a Dask worker, which writes its part
+# files to the same folder) appends its progress to <output>.parts/chain_NNN.events, one JSON
+# line per event: {"case", "stage": text} for a solver step, {"case", "done": true} after the
+# case's part file is written. The sweep's watcher reads the new lines once a second. One
+# writer per file, one short line per write: a reader sees whole lines or a partial last one,
+# which it leaves for its next read. A line a killed worker left unfinished is skipped (a Dask
+# chain that is run again after its worker died appends to the same file).
+
+def events_path(parts_dir, chain_index):
+    return Path(parts_dir) / f"chain_{chain_index:03d}.events"
+
+
+def _append_event(path, event):
+    with open(path, "a", encoding="utf-8") as f:
+        f.write(json.dumps(event) + "\n")
+
+
+class _EventReader:
+    """The events the chains appended since the last read, from all their files."""
+
+    def __init__(self, parts_dir):
+        self.parts_dir = Path(parts_dir)
+        self.offsets = {}
+
+    def read(self):
+        events = []
+        for path in sorted(self.parts_dir.glob("chain_*.events")):
+            start = self.offsets.get(path.name, 0)
+            with open(path, "rb") as f:
+                f.seek(start)
+                data = f.read()
+            whole = data[:data.rfind(b"\n") + 1]  # a line still being written waits
+            self.offsets[path.name] = start + len(whole)
+            for line in whole.decode("utf-8", errors="replace").splitlines():
+                try:
+                    events.append(json.loads(line))
+                except ValueError:
+                    continue
+        return events
+
+    def remove(self):
+        for path in self.parts_dir.glob("chain_*.events"):
+            path.unlink(missing_ok=True)
 
 
 def new_pool(workers):
@@ -203,13 +272,17 @@ def saved_state(output, sweep_path):
 
 def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overwrite=False,
               command_line="", on_case=None, resolved=None, extra=None, pool=None,
-              on_resume=None, dask_timeout=DASK_CONNECT_TIMEOUT):
+              on_resume=None, dask_timeout=DASK_CONNECT_TIMEOUT, on_start=None, on_stage=None):
     """Run (or complete) a sweep; returns ({case: summary row} of the whole output, wall s).
 
     ``resolved`` ({config, maneuver} YAML texts) replaces the configs the sweep file names
     (supercav rerun); ``extra`` are further root attributes of the output. ``pool`` (see
     new_pool) runs the chains on worker processes shared with other sweeps: its owner
-    terminates it on failure. ``on_resume(text)`` hears what a resume reuses."""
+    terminates it on failure. Progress (supercav_cli/progress.py words it):
+    ``on_start(SweepPlan)`` before the first solve, once the inputs are checked;
+    ``on_resume(text)`` what a resume reuses; ``on_stage(name, text)`` each solver step of
+    case ``name``; ``on_case(name, row)`` each case solved by this run, once it is in the
+    output (a case kept by --resume is not reported again)."""
     from supercav_cli.io.files import check_output
 
     sweep, sweep_path = load_sweep(sweep_path)
@@ -231,6 +304,8 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
     if not resume:
         for p in parts_dir.glob("case_*.h5"):
             p.unlink()
+    events = _EventReader(parts_dir)
+    events.remove()  # a killed run's progress is no news
     tasks, reused = [], []
     for i, names in sweep.chain_names().items():
         done, last, kept = plan.get(i, (0, None, []))
@@ -242,15 +317,43 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
             # README, "A Dask cluster")
             tasks.append(((str(Path(sweep_path).resolve()), i, str(parts_dir.resolve())),
                           kwargs))
+    serial = client is None and pool is None and not (workers > 1 and len(tasks) > 1)
+    if not serial and (on_case or on_stage):  # the workers tell through the event files
+        for _, kwargs in tasks:
+            kwargs["log_events"] = True
+    if on_start:
+        on_start(SweepPlan(
+            name=Path(sweep_path).name, family=sweep.family, parameter=sweep.parameter,
+            unit=sweep.swept().unit, cases=len(sweep.cases()), chains=len(sweep.chains),
+            stored=len(reused), workers=(1 if serial else pool._max_workers if pool else
+                                         min(workers, len(tasks))),
+            scheduler=scheduler, values={n: v for n, _, v in sweep.cases()}))
     if resume and on_resume:
         on_resume(f"resume: {len(reused)} of {len(sweep.cases())} cases stored and kept"
                   f"{' (' + ', '.join(reused) + ')' if reused else ''}; "
                   + ("1 chain continues from its last stored case" if len(tasks) == 1 else
                      f"{len(tasks)} chains continue from their last stored case"))
     start = time.perf_counter()
-    seen, merged = set(), {"rows": None, "appended": False}
+    merged = {"rows": None, "appended": False}
+    finished = []  # cases this run solved, to report once their row is in the output
+    reported = set()  # each once (a Dask chain run again solves its cases again)
 
     def collect(final=False):
+        """Hear the workers' progress, merge, report the cases solved since the last call."""
+        for event in events.read():
+            if "done" in event:
+                finished.append(event["case"])
+            elif on_stage:
+                on_stage(event["case"], event["stage"])
+        rows = merge_parts(final)
+        for name in [n for n in finished if n in rows]:
+            finished.remove(name)
+            if on_case and name not in reported:
+                reported.add(name)
+                on_case(name, rows[name])
+        return rows
+
+    def merge_parts(final):
         """Merge the parts written since the last call into the output; {case: row} of all.
         Without a new part the output is not rewritten (the watcher calls this every second:
         rewriting the whole file each time was 16 % of `supercav report`'s CPU, measured).
@@ -271,11 +374,6 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
                                extra=extra, append=not final)
             merged["appended"] = not final
         merged["rows"] = rows
-        for name, row in rows.items():
-            if name not in seen:
-                seen.add(name)
-                if on_case:
-                    on_case(name, row)
         return rows
 
     lock = threading.Lock()
@@ -296,15 +394,16 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
             _run_dask(client, tasks)
         elif pool is not None:
             _run_pool(pool, tasks, own=False)
-        elif workers > 1 and len(tasks) > 1:
+        elif not serial:
             _run_pool(new_pool(min(workers, len(tasks))), tasks, own=True)
         else:
-            def merge_now(_name):
+            def merge_now(name):
                 with lock:
+                    finished.append(name)
                     collect()
 
             for args, kwargs in tasks:
-                run_chain(*args, on_written=merge_now, **kwargs)
+                run_chain(*args, on_written=merge_now, on_stage=on_stage, **kwargs)
         with lock:  # the watcher may be merging too
             rows = collect(final=True)
     except interrupt.Interrupted as exc:
@@ -315,6 +414,7 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
     finally:
         stop.set()
         watcher.join()
+        events.remove()
         try:  # empty unless a part was written and not merged (then --resume merges it)
             parts_dir.rmdir()
         except OSError:
