@@ -1,3 +1,5 @@
+# The default model config: the paper's torpedo in sea water, sigma fixed at 0.02.
+# yaml-language-server: $schema=schemas/model.json
 # supercav model configuration: which vehicle, which water, and how to trim.
 # Sections are file names (resolved next to this file, then among the shipped configs) or
 # inline mappings. Units are SI unless a key ends in _deg.

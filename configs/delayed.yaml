@@ -1,3 +1,5 @@
+# Model config: default.yaml with the delayed (Logvinovich) cavity.
+# yaml-language-server: $schema=schemas/model.json
 # supercav model configuration with the delayed (Logvinovich) cavity: fixed sigma as in the
 # paper, the cavity remembers (configs/environment-delayed.yaml). Otherwise as default.yaml,
 # but for the transom offset's cone, smoothed over 1 micrometre (planing.offset_smoothing in

@@ -1,3 +1,5 @@
+# Environment: environment.yaml with the delayed (Logvinovich) cavity.
+# yaml-language-server: $schema=schemas/environment.json
 # The environment of environment.yaml with the delayed (Logvinovich) cavity (issue 14): the
 # paper's fixed sigma = 0.02, each cavity section where and as it was formed.
 # Water and cavity environment (spec section 3).

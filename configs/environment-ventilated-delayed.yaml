@@ -1,3 +1,5 @@
+# Environment: a ventilated and delayed cavity.
+# yaml-language-server: $schema=schemas/environment.json
 # The environment of environment.yaml with the new physics of issue 14 together: sigma from
 # depth, speed and a ventilated cavity, and the delayed (Logvinovich) cavity.
 # Water and cavity environment (spec section 3).

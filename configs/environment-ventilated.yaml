@@ -1,3 +1,5 @@
+# Environment: sigma from depth and speed, a ventilated cavity.
+# yaml-language-server: $schema=schemas/environment.json
 # The environment of environment.yaml with sigma from depth, speed and a ventilated cavity
 # (issue 14): the same water, sigma = 0.02 at the trim, the gas flow a control.
 # Water and cavity environment (spec section 3).

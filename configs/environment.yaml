@@ -1,3 +1,5 @@
+# Water and cavity: sea water, sigma fixed at 0.02 (default.yaml's environment).
+# yaml-language-server: $schema=schemas/environment.json
 # Water and cavity environment (spec section 3).
 water_density: 1025.0          # kg/m^3, sea water (the paper does not say; choice)
 gravity: 9.81                  # m/s^2

@@ -1,4 +1,5 @@
 # The supercavitating torpedo of Ruzzene et al. 2008, Table 1.
+# yaml-language-server: $schema=schemas/vehicle.json
 # Stations are measured aft of the nose (the cavitator disk), in metres.
 name: ruzzene2008-torpedo
 length: 4.0          # m (Table 1)

@@ -1,3 +1,5 @@
+# Model config: the ventilated cavity and the delayed cavity together.
+# yaml-language-server: $schema=schemas/model.json
 # supercav model configuration with all of issue 14: ventilated cavity (sigma from depth and
 # speed, the gas flow a control) and delayed cavity. Otherwise as default.yaml.
 # Sections are file names (resolved next to this file, then among the shipped configs) or

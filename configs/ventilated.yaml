@@ -1,3 +1,5 @@
+# Model config: sigma from depth and speed, a ventilated cavity (gas flow a control).
+# yaml-language-server: $schema=schemas/model.json
 # supercav model configuration with a ventilated cavity: sigma follows depth and speed,
 # the gas flow is a control (configs/environment-ventilated.yaml). Otherwise as default.yaml.
 # Sections are file names (resolved next to this file, then among the shipped configs) or

@@ -14,6 +14,8 @@ from supercav_cli.model.fins import flat_plate_table
 
 PARAMS = {"slope_small": math.pi, "slope_large": math.pi / 2, "break_deg": 3.0, "axial": 0.0099}
 HEADER = """\
+# Fin force coefficients: an approximation of the paper's Fig. 4 (not measured data).
+# yaml-language-server: $schema=schemas/fin-table.json
 # Fin force coefficients C_axial, C_side, C_normal (alpha, immersion): the DEFAULT table is an
 # APPROXIMATION, not measured data. The paper uses Kirschner et al. (2002) wedge-fin data that
 # is published only as curves (paper Fig. 4): bilinear in alpha for each immersion, steeper

@@ -579,15 +579,10 @@ def sweep(
     """Solve a maneuver family (chains of continuation), in parallel or on a Dask cluster."""
     with handled_errors(json_out):
 
-        from supercav_cli.config.loader import package_config, path_exists
+        from supercav_cli.config.loader import find_config
         from supercav_cli.sweep import run_sweep
 
-        if not path_exists(file) and path_exists(package_config(f"sweeps/{file.name}")):
-            file = package_config(f"sweeps/{file.name}")
-        if not path_exists(file):
-            from supercav_cli.errors import ConfigError
-
-            raise ConfigError(f"{file}: file not found")
+        file = find_config(file, "sweeps/")  # a path, or a shipped name: dives, dives.yaml
         out = output if output is not None else str(Path("outputs") / f"{file.stem}.h5")
 
         from supercav_cli import interrupt
@@ -959,6 +954,82 @@ def fly(
                                f"{100 * s_['late_share']:.0f} %, failed "
                                f"{100 * s_['failed_share']:.0f} %")
             typer.echo(f"wrote {out}")
+
+
+configs_app = typer.Typer(help="List the shipped configs with their descriptions; `configs "
+                          "copy NAME` copies one here to edit.", invoke_without_command=True)
+app.add_typer(configs_app, name="configs")
+
+
+@configs_app.callback()
+def configs(ctx: typer.Context):
+    """List the shipped model, maneuver, sweep and scenario files with their descriptions.
+
+    A name as listed works from any folder (-c delayed.yaml, -m paper/dive.yaml, supercav
+    sweep dives); `supercav configs copy NAME` copies one here to edit."""
+    if ctx.invoked_subcommand is not None:
+        return
+    with handled_errors():
+        from supercav_cli.config.catalog import shipped_configs
+
+        for heading, entries in shipped_configs():
+            typer.echo(f"{heading}:")
+            width = max(len(e.name) for e in entries)
+            for e in entries:
+                typer.echo(f"  {e.name:<{width}}  {e.description}")
+        typer.echo("Copy one to edit: supercav configs copy NAME; its JSON Schema: supercav "
+                   "schema KIND.")
+
+
+@configs_app.command("copy")
+def configs_copy(
+    name: str = typer.Argument(..., help="A shipped config as `supercav configs` lists it "
+                               "(dive.yaml, paper/dive.yaml; .yaml may be left out)."),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", help="Where to write it. "
+                                          "Default: its file name in the current folder."),
+    overwrite: bool = Flag("--overwrite", help="Replace an existing file."),
+    quiet: bool = Flag("--quiet", "-q", help="Print nothing on success."),
+):
+    """Copy a shipped config into the current folder to edit.
+
+    The copy's schema line names the installed JSON Schema, so an editor with a YAML
+    language server still completes its keys and shows units and ranges."""
+    with handled_errors():
+        from supercav_cli.config.catalog import copy_config
+
+        entry, path = copy_config(name, output, overwrite)
+        if not quiet:
+            typer.echo(f"wrote {path} (a copy of the shipped {entry.path})")
+
+
+@app.command()
+def schema(
+    kind: Optional[str] = typer.Argument(None, help="model, vehicle, environment, fin-table, "
+                                         "maneuver-<family> (maneuver-dive, ...), sweep or "
+                                         "scenario. Without it: the kinds are listed."),
+):
+    """Print the JSON Schema of a kind of config file (generated from its validation model).
+
+    The shipped YAML files name theirs in their first lines (# yaml-language-server:
+    $schema=...), so an editor completes keys and shows units and ranges."""
+    with handled_errors():
+        import difflib
+
+        from supercav_cli.config.json_schemas import kinds, schema_text
+        from supercav_cli.errors import ConfigError
+
+        known = kinds()
+        if kind is None:
+            width = max(map(len, known))
+            for name, what in known.items():
+                typer.echo(f"  {name:<{width}}  {what}")
+            return
+        if kind not in known:
+            hint = difflib.get_close_matches(kind, list(known), n=1)
+            raise ConfigError(f"KIND: unknown kind '{kind}' ("
+                              f"{f'did you mean {hint[0]!r}?; ' if hint else ''}allowed: "
+                              f"{', '.join(known)})")
+        typer.echo(schema_text(kind), nl=False)
 
 
 def main():

@@ -1,3 +1,5 @@
+# Minimum-time climb to a new height, ending trimmed (not in the paper).
+# yaml-language-server: $schema=../schemas/maneuver-climb.json
 # Minimum-time climb at constant heading (not in the paper; the dive reversed): from trim at
 # 85 m/s back to the same trim state at a new height above the start, controls back to trim.
 # The cavitation number stays that of the start (docs/model-choices.md), so keep climbs to

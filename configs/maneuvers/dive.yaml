@@ -1,3 +1,5 @@
+# Minimum-time dive to a new depth, ending trimmed (paper Fig. 7-11).
+# yaml-language-server: $schema=../schemas/maneuver-dive.json
 # Minimum-time dive (paper section 4, Fig. 7-11): from trim at 85 m/s back to the same trim
 # state (body velocities, level attitude, zero rates) at a new depth, controls back to trim.
 family: dive

@@ -1,3 +1,5 @@
+# Minimum-time intercept of a target on a straight line (paper Fig. 15-20).
+# yaml-language-server: $schema=../schemas/maneuver-track.json
 # Minimum-time target intercept (paper section 4, Fig. 15-20): a target runs at 12 m/s on a
 # straight line, starting 1000 m away; the vehicle starts at trim heading angle_deg off the
 # target's path and must be inside the target sphere (4 m diameter) at the final time.

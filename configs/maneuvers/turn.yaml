@@ -1,3 +1,5 @@
+# Minimum-time heading change, ending trimmed (paper Fig. 12-14).
+# yaml-language-server: $schema=../schemas/maneuver-turn.json
 # Minimum-time turn (paper section 4, Fig. 12-14): from trim at 85 m/s to a trimmed state at
 # the same speed on a new heading (left turn, positive heading change about e3 up).
 family: turn

@@ -1,3 +1,5 @@
+# A realistic dispersed world: model errors, a current, lags and sensor errors.
+# yaml-language-server: $schema=../schemas/scenario.json
 # supercav fly: a realistic dispersed world (docs/fly.md says where each number comes from).
 # Every run draws its own truth model, current, start and sensor biases from (seed, run).
 description: fins, drag, mass, CG, cavity pressure and thrust off by percent; a current; lag

@@ -1,3 +1,5 @@
+# The plan's own world: its model, still water, exact start, ideal actuators.
+# yaml-language-server: $schema=../schemas/scenario.json
 # supercav fly: the plan's own world. The truth model is the plan's model config, the water
 # is still, the start is exact, the actuators follow their commands and the sensors are
 # perfect: every controller must reproduce the plan's own flight check here.

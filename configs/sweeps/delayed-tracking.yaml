@@ -1,3 +1,5 @@
+# The paper's intercepts, 10..180 deg, with the delayed cavity (beyond the paper).
+# yaml-language-server: $schema=../schemas/sweep.json
 # Beyond the paper (issue 14, docs/cavity-physics.md): the paper's intercepts (Fig. 16-20,
 # 10..180 deg) with the delayed (Logvinovich) cavity, solved as delayed-turns.yaml is.
 # Not in `supercav report`'s default list (benchmarks/README.md has the measured figures).

@@ -1,3 +1,5 @@
+# The paper's turns, 10..180 deg, with the delayed cavity (beyond the paper).
+# yaml-language-server: $schema=../schemas/sweep.json
 # Beyond the paper (issue 14, docs/cavity-physics.md): the paper's turns (Fig. 12, 10..180 deg)
 # with the delayed (Logvinovich) cavity. Each case is solved with the quasi-steady cavity on
 # the maneuver's own mesh first, then with the memory (api.FamilySolver.solve_final).

@@ -1,4 +1,5 @@
 # Paper Fig. 11: the 50 m dive for increasing weight alpha of the control-rate term.
+# yaml-language-server: $schema=../schemas/sweep.json
 family: dive
 parameter: alpha
 settings:

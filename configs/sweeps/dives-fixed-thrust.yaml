@@ -1,4 +1,5 @@
 # Paper Fig. 8: the same dives with the thrust held at 0.5 T_max = 16 500 N.
+# yaml-language-server: $schema=../schemas/sweep.json
 family: dive
 parameter: depth
 settings:

@@ -1,3 +1,5 @@
+# Paper Fig. 7: dives to 5..50 m, free thrust, in two chains.
+# yaml-language-server: $schema=../schemas/sweep.json
 # Paper Fig. 7: dives to 5..50 m, free thrust. Two chains that each start from trim (so they
 # can run in parallel); inside a chain each dive seeds the next (continuation).
 family: dive

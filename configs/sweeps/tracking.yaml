@@ -1,4 +1,5 @@
 # Paper Fig. 16-17: target intercepts for relative angles 10..180 deg.
+# yaml-language-server: $schema=../schemas/sweep.json
 family: track
 parameter: angle
 chains:

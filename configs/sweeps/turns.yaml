@@ -1,4 +1,5 @@
 # Paper Fig. 12: heading changes 10..180 deg, each turn seeding the next.
+# yaml-language-server: $schema=../schemas/sweep.json
 family: turn
 parameter: heading
 chains:

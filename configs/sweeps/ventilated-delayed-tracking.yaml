@@ -1,3 +1,5 @@
+# The 90 deg intercept with a ventilated and delayed cavity (beyond the paper).
+# yaml-language-server: $schema=../schemas/sweep.json
 # Beyond the paper (issue 14, docs/cavity-physics.md 3.1): the 90 deg intercept with the delayed
 # cavity, sigma from depth and speed and a ventilated cavity (the benchmark's case (c)).
 # Its plans flew 1.1 m off the plan with the shipped split-only refinement (the roll-in's stiff

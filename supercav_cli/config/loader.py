@@ -278,6 +278,43 @@ def _data_loc(data, loc):
     return tuple(out)
 
 
+def _unit_at(model, loc):
+    """The unit of the number field at ``loc`` (config/schema.py Range(unit=...); "deg" for a
+    name ending in _deg), or None."""
+    parent = _model_at(model, loc[:-1]) if loc else None
+    field = parent.model_fields.get(str(loc[-1])) if parent is not None else None
+    if field is None:
+        return None
+    for info in [field, *(m for a in typing.get_args(field.annotation)
+                          for m in getattr(a, "__metadata__", ()))]:
+        extra = getattr(info, "json_schema_extra", None)
+        if isinstance(extra, dict) and extra.get("unit"):
+            return extra["unit"]
+    family = model.model_fields.get("family")  # a maneuver: its family's own numbers
+    if family is not None and isinstance(family.default, str):
+        from supercav_cli.families import FAMILIES
+
+        key = ".".join(str(part) for part in loc)
+        fam = FAMILIES.get(family.default)
+        for p in fam.all_parameters() if fam else ():
+            if p.key == key and p.unit not in ("", "1"):
+                return p.unit
+    return "deg" if str(loc[-1]).endswith("_deg") else None
+
+
+def _number_hint(given):
+    """How to write a number that was given as a string: "'0.3'" without the quotes, "4 m"
+    without its unit (the field's unit is fixed: config/schema.py)."""
+    if not isinstance(given, str):
+        return ""
+    try:
+        float(given)
+        return "; write it without quotes"
+    except ValueError:
+        pass
+    return "; write the number alone" if re.match(r"\s*[-+]?\.?[0-9]", given) else ""
+
+
 def _short(value):
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
@@ -313,7 +350,11 @@ def _describe(err, model, loc):
             return f"{msg} (got nothing: an empty value or null)"
         kind = {"dict": "a mapping", "list": "a list", "str": "a string", "bool": "a boolean",
                 "float": "a number", "int": "an integer"}.get(kind, kind)
-        return f"{msg} (got {kind}{'' if isinstance(given, (dict, list)) else ' ' + _short(given)})"
+        got = f"got {kind}{'' if isinstance(given, (dict, list)) else ' ' + _short(given)}"
+        unit = _unit_at(model, loc) if err["type"] in ("float_type", "float_parsing") else None
+        if unit:  # "Input should be a valid number in m (got a string '4 m'; ...)"
+            return f"{msg} in {unit} ({got}{_number_hint(given)})"
+        return f"{msg} ({got})"
     if err["type"] == "finite_number":
         return f"{msg} (got {_short(given)}; allowed: a finite number, not NaN or inf)"
     if not isinstance(given, (dict, list)) and err["type"] != "value_error":
@@ -368,21 +409,142 @@ def resolve_path(name, base_dir):
     return shipped if path_exists(shipped) else candidate
 
 
-def shipped_if_missing(path, folder=""):
-    """``path``, or when no such file exists the shipped config of that relative name (e.g.
-    ``-c delayed.yaml`` or ``-m planing/dive.yaml`` from any folder)."""
-    path = Path(path)
-    if path_exists(path) or path.is_absolute():
-        return path
-    shipped = package_config(f"{folder}{path.as_posix()}")
-    return shipped if path_exists(shipped) else path
-
-
 def path_exists(path):
     try:
         return path.exists()
     except (OSError, ValueError):  # a name too long, with a NUL byte, ...: read_yaml says why
         return False
+
+
+# ----------------------------------------------------------------------------- finding configs
+# The shipped folders a command looks names up in, and what their configs are called
+SHIPPED_FOLDERS = {"": "model config", "maneuvers/": "maneuver", "sweeps/": "sweep",
+                   "scenarios/": "scenario"}
+# The first lines of every shipped config name its JSON Schema (configs/schemas/), whose file
+# name is the config's kind: "# yaml-language-server: $schema=../schemas/maneuver-dive.json"
+SCHEMA_LINE = re.compile(r"^#\s*yaml-language-server:\s*\$schema=(\S+)\s*$")
+
+
+def find_config(name, folder=""):
+    """The file a name on the command line means (``-c``, ``-m``, ``-s``, ``supercav sweep``):
+    the file itself if it exists, else NAME.yaml for a name without a suffix, else the shipped
+    config of that name under ``folder`` (a key of SHIPPED_FOLDERS: ``-c delayed.yaml``,
+    ``-m planing/dive.yaml``, ``supercav sweep dives``). A name that is none of these is
+    refused with the nearest shipped names."""
+    path = Path(name)
+    local = [path] if path.suffix else [path, path.with_name(path.name + ".yaml")]
+    shipped = [] if path.is_absolute() else [package_config(f"{folder}{p.as_posix()}")
+                                             for p in local]
+    for candidate in local + shipped:
+        if path_exists(candidate):
+            return candidate
+    if path.is_absolute() or not _missing(path):
+        return path  # read_yaml says what is wrong with it
+    what = SHIPPED_FOLDERS.get(folder, "config")
+    typed = local[-1].as_posix()
+    hints = difflib.get_close_matches(typed, shipped_names(folder), n=3, cutoff=0.7)
+    hint = f"did you mean {' or '.join(hints)}? " if hints else ""
+    for other, kind in SHIPPED_FOLDERS.items():  # e.g. -m dives.yaml: a shipped sweep
+        if other != folder and typed in shipped_names(other):
+            hint = f"the shipped {typed} is a {kind}, not a {what}; " + hint
+    raise ConfigError(f"{path}: file not found (not here, nor a shipped {what} of that name; "
+                      f"{hint}`supercav configs` lists the shipped ones)")
+
+
+def _missing(path):
+    """Whether ``path`` names no file (and is not, e.g., a name the system refuses: read_yaml
+    says why for those)."""
+    try:
+        os.stat(path)
+    except (FileNotFoundError, NotADirectoryError):
+        return True
+    except (OSError, ValueError):
+        return False
+    return False
+
+
+def shipped_names(folder=""):
+    """The names of the shipped configs under ``folder`` as a command takes them ("dive.yaml",
+    "paper/dive.yaml"); in the top folder only the model configs (not the vehicle,
+    environment and fin-table files they include)."""
+    root = package_config(folder)
+    if not folder:
+        return sorted(p.name for p in root.glob("*.yaml") if shipped_kind(p) == "model")
+    return sorted(p.relative_to(root).as_posix() for p in root.rglob("*.yaml"))
+
+
+def shipped_kind(path):
+    """The kind of a shipped config, from its schema line (its schema's file name: "model",
+    "vehicle", "maneuver-dive", ...), or None."""
+    with open(path, encoding="utf-8") as f:
+        for line, _ in zip(f, range(5)):
+            match = SCHEMA_LINE.match(line.strip())
+            if match:
+                return Path(match.group(1)).stem
+    return None
+
+
+# ----------------------------------------------------------------------------- the kind of a file
+_KIND_NAMES = {"model": "a model config", "vehicle": "a vehicle file",
+               "environment": "an environment file", "fin-table": "a fin table",
+               "maneuver": "a maneuver file", "sweep": "a sweep file",
+               "scenario": "a fly scenario"}
+_KIND_USE = {
+    "model": "a model config goes with -c/--config",
+    "vehicle": "a vehicle file is named in the vehicle: key of a model config (as in the "
+               "shipped default.yaml: vehicle: torpedo.yaml)",
+    "environment": "an environment file is named in the environment: key of a model config "
+                   "(as in the shipped default.yaml)",
+    "fin-table": "a fin table is named in fins.coefficients.table of a vehicle file (as in "
+                 "the shipped torpedo.yaml)",
+    "maneuver": "a maneuver file goes with -m/--maneuver of its family's command",
+    "sweep": "a sweep file is run with 'supercav sweep FILE'",
+    "scenario": "a scenario goes with 'supercav fly PLAN -s FILE'",
+}
+_KIND_ALLOWED = {
+    "model": "a model config with vehicle, environment and trim",
+    "maneuver": "a maneuver file with family, its section and grid, bounds, ...",
+    "sweep": "a sweep file with family, parameter and chains",
+    "scenario": "a fly scenario with parameters, current, sensors, ...",
+}
+
+
+def _kind_keys():
+    """The top-level keys of each kind of config file ('description' left out: several kinds
+    have it). The sweep file's model (sweep/config.py) is in a layer above this module: its
+    keys are written out here."""
+    from supercav_cli.config.scenario import Scenario
+    from supercav_cli.config.schema import ManeuverBase
+    from supercav_cli.families import FAMILIES
+
+    keys = {"model": set(TOP_KEYS), "vehicle": set(Vehicle.model_fields),
+            "environment": set(Environment.model_fields),
+            "fin-table": set(FinTable.model_fields),
+            "maneuver": set(ManeuverBase.model_fields) | {"family"} | set(FAMILIES),
+            "sweep": {"family", "parameter", "chains", "settings", "after_failure", "maneuver",
+                      "config"},
+            "scenario": set(Scenario.model_fields)}
+    return {kind: names - {"description"} for kind, names in keys.items()}
+
+
+def config_kind(data):
+    """The kind of config (a key of _KIND_NAMES) whose top-level keys a parsed mapping shares
+    most, or None when no kind, or two equally, fit."""
+    scores = {kind: len(keys & set(data)) for kind, keys in _kind_keys().items()}
+    best = max(scores.values())
+    winners = [k for k, n in scores.items() if n == best]
+    return winners[0] if best > 0 and len(winners) == 1 else None
+
+
+def check_kind(data, expected, source):
+    """Refuse a file of another kind than ``expected`` in one line that says what it is and
+    where it goes (``-c torpedo.yaml``: a vehicle file given as a model config)."""
+    kind = config_kind(data)
+    if kind is None or kind == expected:
+        return
+    raise ConfigError(f"{source}:1: (top level): this looks like {_KIND_NAMES[kind]}, not "
+                      f"{_KIND_NAMES[expected]}: {_KIND_USE[kind]} (allowed here: "
+                      f"{_KIND_ALLOWED[expected]})")
 
 
 def _include(value, key, source, lines, base_dir, loc=None, prefix=()):
@@ -446,9 +608,10 @@ def load_model_config(path=None, speed=None, sigma=None):
 
     Returns a validated ModelConfig with every include resolved and inlined.
     """
-    path = Path(path) if path is not None else package_config(DEFAULT_MODEL_CONFIG)
-    path = shipped_if_missing(path)
+    path = find_config(path) if path is not None else package_config(DEFAULT_MODEL_CONFIG)
     data, lines = read_yaml(path)
+    if not set(data) <= TOP_KEYS:
+        check_kind(data, "model", path)
     for key in data:
         if key not in TOP_KEYS:
             hint = difflib.get_close_matches(str(key), sorted(TOP_KEYS), n=1)
@@ -629,8 +792,9 @@ def load_maneuver_config(path, overrides=None, family=None, model_config=None):
     ``family``: the family the caller runs (the file must be one). ``model_config``: also check
     the names and bounds that depend on the vehicle (check_maneuver), before any solve.
     """
-    path = shipped_if_missing(path, "maneuvers/")
+    path = find_config(path, "maneuvers/")
     data, lines = read_yaml(path)
+    check_kind(data, "maneuver", path)
     named = {}
     for dotted, (value, option) in (overrides or {}).items():
         named[set_dotted(data, dotted, value, path, lines)] = option
@@ -770,8 +934,9 @@ def load_scenario(path=None):
     scenarios when no such file exists here (``--scenario dispersed.yaml``)."""
     from supercav_cli.config.scenario import Scenario
 
-    path = shipped_if_missing(path or "nominal.yaml", "scenarios/")
+    path = find_config(path or "nominal.yaml", "scenarios/")
     data, lines = read_yaml(path)
+    check_kind(data, "scenario", path)
     return validate(Scenario, data, path, lines), path
 
 

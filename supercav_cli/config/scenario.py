@@ -13,7 +13,7 @@ Scales multiply the model config's value (1: the plan's own model); offsets add 
 
 from typing import Annotated, ClassVar, Literal, Union
 
-from pydantic import Discriminator, Tag, model_validator
+from pydantic import Discriminator, Field, Tag, model_validator
 
 from supercav_cli.config.schema import Count, FieldError, Finite, NonNegative, Range, Strict
 
@@ -21,7 +21,7 @@ from supercav_cli.config.schema import Count, FieldError, Finite, NonNegative, R
 class Normal(Strict):
     normal: Finite  # the mean
     three_sigma: NonNegative
-    truncate: Range(0, 10) | None = None  # in sigmas; None: not truncated
+    truncate: Range(0, 10, doc="cut at this many sigmas (none: not truncated)") | None = None
 
 
 class Uniform(Strict):
@@ -66,7 +66,8 @@ class TruthParameters(Strict):
     cavitator_drag_scale: Draw = 1.0  # x C_D0 of the cavitator
     mass_scale: Draw = 1.0  # x the vehicle's mass
     inertia_scale: Draw = 1.0  # x each principal moment of inertia
-    cg_shift: Draw = 0.0  # m, the CG moved aft (+) or forward (-) of the model config's
+    cg_shift: Draw = Field(0.0, description="the CG moved aft (+) or forward (-) of the model "
+                           "config's, m")
     sigma_scale: Draw = 1.0  # x the cavitation number (the cavity pressure off)
     thrust_efficiency: Draw = 1.0  # x the commanded thrust
 
@@ -87,42 +88,45 @@ class Physics(Strict):
 class Current(Strict):
     """A uniform current of the water (inertial frame, z up), steady plus a random walk."""
 
-    speed: Draw = 0.0  # m/s, horizontal
-    direction_deg: Draw = 0.0  # the direction it flows to, from e1 towards e2
-    vertical: Draw = 0.0  # m/s, up
-    random_walk: Range(0, 10, lo_open=False) = 0.0  # m/s per sqrt(s), each axis
+    speed: Draw = Field(0.0, description="horizontal current, m/s")
+    direction_deg: Draw = Field(0.0, description="the direction it flows to, from e1 towards "
+                                "e2, deg")
+    vertical: Draw = Field(0.0, description="upward current, m/s")
+    random_walk: Range(0, 10, lo_open=False, unit="m/s per sqrt(s)", doc="each axis") = 0.0
 
 
 class InitialErrors(Strict):
     """3-sigma errors of the initial state, each axis drawn normally."""
 
-    position: Range(0, 100, lo_open=False) = 0.0  # m
-    attitude_deg: Range(0, 30, lo_open=False) = 0.0
-    velocity: Range(0, 20, lo_open=False) = 0.0  # m/s, body axes
-    rate: Range(0, 5, lo_open=False) = 0.0  # rad/s
+    position: Range(0, 100, lo_open=False, unit="m") = 0.0
+    attitude_deg: Range(0, 30, lo_open=False, unit="deg") = 0.0
+    velocity: Range(0, 20, lo_open=False, unit="m/s", doc="body axes") = 0.0
+    rate: Range(0, 5, lo_open=False, unit="rad/s") = 0.0
 
 
 class Actuators(Strict):
     """Between a command and the fin, cavitator and thrust: a first-order lag, a dead time,
     and the model config's position and rate limits as hard saturation."""
 
-    time_constant: Range(0, 1, lo_open=False) = 0.0  # s; 0: the command is the position
-    dead_time: Range(0, 1, lo_open=False) = 0.0  # s, rounded up to controller samples
+    time_constant: Range(0, 1, lo_open=False, unit="s",
+                         doc="first-order lag (0: the command is the position)") = 0.0
+    dead_time: Range(0, 1, lo_open=False, unit="s",
+                     doc="rounded up to controller samples") = 0.0
     saturation: bool = True  # position limits (and rate limits, with a lag)
 
 
 class SensorErrors(Strict):
-    position: Range(0, 100, lo_open=False) = 0.0  # m
-    attitude_deg: Range(0, 30, lo_open=False) = 0.0
-    velocity: Range(0, 20, lo_open=False) = 0.0  # m/s
-    rate: Range(0, 5, lo_open=False) = 0.0  # rad/s
+    position: Range(0, 100, lo_open=False, unit="m") = 0.0
+    attitude_deg: Range(0, 30, lo_open=False, unit="deg") = 0.0
+    velocity: Range(0, 20, lo_open=False, unit="m/s") = 0.0
+    rate: Range(0, 5, lo_open=False, unit="rad/s") = 0.0
 
 
 class Sensors(Strict):
     """The measured state: the true one plus white noise (1 sigma, every sample) and a bias
     (3 sigma, drawn per run), read at the controller's rate."""
 
-    rate_hz: Range(1, 10000, lo_open=False) = 100.0
+    rate_hz: Range(1, 10000, lo_open=False, unit="Hz", doc="sample rate") = 100.0
     noise: SensorErrors = SensorErrors()
     bias: SensorErrors = SensorErrors()
 
@@ -130,14 +134,14 @@ class Sensors(Strict):
 class LqrWeights(Strict):
     """Bryson's rule: the largest acceptable tracking error and control correction."""
 
-    position: Range(0, 1e3) = 0.5  # m
-    attitude_deg: Range(0, 90) = 1.0
+    position: Range(0, 1e3, unit="m") = 0.5
+    attitude_deg: Range(0, 90, unit="deg") = 1.0
     # m/s: loose, so that the velocity over ground that a current offsets is not fought
     # with sideslip against the water (which tilts the cavity onto the transom)
-    velocity: Range(0, 100) = 2.0
-    rate: Range(0, 100) = 0.2  # rad/s
-    control_fraction: Range(0, 10) = 0.25  # of each control's range
-    final_factor: Range(0, 1e6, lo_open=False) = 10.0  # x Q at the final time
+    velocity: Range(0, 100, unit="m/s") = 2.0
+    rate: Range(0, 100, unit="rad/s") = 0.2
+    control_fraction: Range(0, 10, doc="fraction of each control's range") = 0.25
+    final_factor: Range(0, 1e6, lo_open=False, doc="factor on Q at the final time") = 10.0
 
 
 class Replanning(Strict):
@@ -147,24 +151,25 @@ class Replanning(Strict):
     its measured solve time (or ``latency``, whichever is longer) has passed in simulated
     time; a failed or late solve keeps the previous plan."""
 
-    rate_hz: Range(0, 1000) = 10.0
+    rate_hz: Range(0, 1000, unit="Hz", doc="re-plan rate") = 10.0
     intervals: Count(ge=3, le=400) = 20
-    latency: Range(0, 10, lo_open=False) = 0.0  # s
+    latency: Range(0, 10, lo_open=False, unit="s") = 0.0
     max_iter: Count(ge=1, le=1000) = 30
-    tolerance: Range(0, 1e-2) = 1e-6  # IPOPT's tol for a re-plan (the plan's own: 1e-8)
-    stop_before_end: Range(0, 100, lo_open=False) = 0.3  # s: no re-plan this close to the end
+    tolerance: Range(0, 1e-2, doc="IPOPT's tol for a re-plan (the plan's own: 1e-8)") = 1e-6
+    stop_before_end: Range(0, 100, lo_open=False, unit="s",
+                           doc="no re-plan this close to the end") = 0.3
 
 
 class Success(Strict):
     """The end condition of a run, judged on its flight in the truth model (the intercept's
     target sphere is the plan's own, track.target_radius)."""
 
-    position: Range(0, 1e3) = 1.0  # m: final depth (dive, climb) within this
-    attitude_deg: Range(0, 180) = 2.0  # final heading (turn) within this
+    position: Range(0, 1e3, unit="m", doc="final depth (dive, climb) within this") = 1.0
+    attitude_deg: Range(0, 180, unit="deg", doc="final heading (turn) within this") = 2.0
     # an intercept may hit its target a little late: it is flown on for this fraction of the
     # plan's duration, the last commands held, and succeeds if it is inside the target
     # sphere at any moment (dive, climb, turn: judged at the plan's final time)
-    overrun: Range(0, 1, lo_open=False) = 0.1
+    overrun: Range(0, 1, lo_open=False, doc="fraction of the plan's duration") = 0.1
 
 
 class Integration(Strict):
@@ -173,8 +178,8 @@ class Integration(Strict):
     cheaper per run; tests/fly compares the two)."""
 
     method: Literal["cvodes", "rk4"] = "cvodes"
-    tolerance: Range(0, 1e-3) = 1e-9  # cvodes: relative and absolute
-    step: Range(0, 0.1) = 1e-3  # rk4: the longest substep, s
+    tolerance: Range(0, 1e-3, doc="cvodes: relative and absolute tolerance") = 1e-9
+    step: Range(0, 0.1, unit="s", doc="rk4: the longest substep") = 1e-3
 
 
 class Scenario(Strict):

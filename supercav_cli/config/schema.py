@@ -21,15 +21,31 @@ def Count(**limits):
     return Annotated[int, Field(strict=True, **limits)]
 
 
-def Range(lo=None, hi=None, lo_open=True, hi_open=False, why=""):
+def Range(lo=None, hi=None, lo_open=True, hi_open=False, why="", unit=None, doc=""):
     """A strict finite number within the range where the model or the maneuver makes sense;
-    ``why`` (documentation) says what goes wrong outside it."""
+    ``why`` says what goes wrong outside it. ``unit`` (e.g. "m", "kg m^2") and ``doc`` (what
+    the number is) go into the JSON Schema's description, which an editor shows on hover; the
+    unit also into an error message for a value that is not a number (config/loader.py)."""
     limits = {}
     if lo is not None:
         limits["gt" if lo_open else "ge"] = lo
     if hi is not None:
         limits["lt" if hi_open else "le"] = hi
-    return Annotated[float, Field(allow_inf_nan=False, strict=True, **limits)]
+    return Annotated[float, Field(allow_inf_nan=False, strict=True, **limits,
+                                  **described(unit, doc, why))]
+
+
+def described(unit=None, doc="", why=""):
+    """The Field arguments that document a number: a description ("trim speed, m/s; bounded:
+    supercavitating flight") and, for the error messages, the unit as the JSON Schema's extra
+    keyword ``unit``."""
+    text = ", ".join(part for part in (doc, unit) if part)
+    if why:
+        text = f"{text}; bounded: {why}" if text else f"bounded: {why}"
+    out = {"description": text} if text else {}
+    if unit:
+        out["json_schema_extra"] = {"unit": unit}
+    return out
 
 
 class FieldError(ValueError):
@@ -61,14 +77,16 @@ class Inertia(Strict):
     """Principal moments of inertia about the CG, kg m^2 (body axes are principal)."""
 
     # a torpedo-sized body (the model's fin, cavity and planing terms are for one)
-    xx: Range(0, 1e6)
-    yy: Range(0, 1e6)
-    zz: Range(0, 1e6)
+    xx: Range(0, 1e6, unit="kg m^2", doc="roll moment of inertia")
+    yy: Range(0, 1e6, unit="kg m^2", doc="pitch moment of inertia")
+    zz: Range(0, 1e6, unit="kg m^2", doc="yaw moment of inertia")
 
 
 class Cavitator(Strict):
-    diameter: Range(0, 1)  # m, disk (smaller than the hull: checked in Vehicle)
-    from_nose: Range(0, 20, lo_open=False) = 0.0  # m, aft of the nose
+    # smaller than the hull: checked in Vehicle
+    diameter: Range(0, 1, unit="m", doc="cavitator disk diameter")
+    from_nose: Range(0, 20, lo_open=False, unit="m", doc="cavitator station aft of the nose") \
+        = 0.0
 
 
 class FinTable(Strict):
@@ -120,8 +138,8 @@ class FinTable(Strict):
 
 
 class LinearFinModel(Strict):
-    normal_slope: Positive  # 1/rad, per unit immersion
-    axial: NonNegative  # per unit immersion
+    normal_slope: Range(0, unit="1/rad", doc="normal force slope per unit immersion")
+    axial: Range(0, lo_open=False, doc="axial force coefficient per unit immersion")
 
 
 class FinCoefficients(Strict):
@@ -145,13 +163,13 @@ class FinCoefficients(Strict):
 
 class Fin(Strict):
     name: str
-    roll_deg: Finite  # span axis angle from b2 towards b3
+    roll_deg: Range(unit="deg", doc="span axis angle from b2 towards b3")
     mixing: dict[str, Finite]  # control name -> gain, deflection = sum(gain * control)
 
 
 class Fins(Strict):
-    span: Range(0, 2)  # m
-    root_from_nose: Range(0, 20)  # m, aft of the nose
+    span: Range(0, 2, unit="m", doc="fin span")
+    root_from_nose: Range(0, 20, unit="m", doc="fin root station aft of the nose")
     coefficients: FinCoefficients
     layout: list[Fin] = Field(min_length=1)
 
@@ -169,12 +187,13 @@ class Fins(Strict):
 class Planing(Strict):
     enabled: bool = True
     viscous: bool = True
-    activation_width: Positive = 1e-3  # m, half-width of the smooth onset at h_p = 0
-    max_wetted_length: Positive = 1.0  # m, cap of the wetted length when aligned
+    activation_width: Range(0, unit="m", doc="half-width of the smooth onset at h_p = 0") \
+        = 1e-3
+    max_wetted_length: Range(0, unit="m", doc="cap of the wetted length when aligned") = 1.0
     # m; None: the transom offset as the spec writes it; a number: smoothed over it, taken
     # from the perpendicular vector (model/planing.py contact_geometry, docs/model-choices.md)
-    offset_smoothing: Range(0, 1e-3, why="beyond 1 mm it moves h_p where contact happens") \
-        | None = None
+    offset_smoothing: Range(0, 1e-3, why="beyond 1 mm it moves h_p where contact happens",
+                            unit="m", doc="smoothing of the transom offset") | None = None
 
 
 class Actuator(Strict):
@@ -220,12 +239,12 @@ class Vehicle(Strict):
     name: str
     # a torpedo-sized body: the cavity, fin and planing models are for slender bodies of a
     # few metres (Table 1 of the paper: 4 m, 0.2 m, 150 kg)
-    length: Range(0, 20)  # m
-    diameter: Range(0, 2)  # m, hull (cylinder)
-    mass: Range(0, 1e5)  # kg
-    cg_from_nose: Range(0, 20)  # m
+    length: Range(0, 20, unit="m", doc="body length")
+    diameter: Range(0, 2, unit="m", doc="hull (cylinder) diameter")
+    mass: Range(0, 1e5, unit="kg")
+    cg_from_nose: Range(0, 20, unit="m", doc="centre of gravity aft of the nose")
     inertia: Inertia
-    thrust_from_nose: Range(0, 20)  # m, on the axis
+    thrust_from_nose: Range(0, 20, unit="m", doc="thrust point on the axis, aft of the nose")
     cavitator: Cavitator
     fins: Fins
     planing: Planing = Planing()
@@ -278,10 +297,11 @@ class Ventilation(Strict):
     leakage law's gamma (model/cavitation.py; recalled from Semenenko 2001, not checked
     against the primary text: docs/cavity-physics.md)."""
 
-    min: NonNegative = 0.0  # m^3/s
-    max: Range(0, 100) = 3.0  # m^3/s
-    rate: Positive = 10.0  # m^3/s per second
-    leakage_coefficient: Range(0, 0.1) = 0.01  # gamma: 0.01-0.02 in the literature
+    min: Range(0, lo_open=False, unit="m^3/s", doc="least gas flow") = 0.0
+    max: Range(0, 100, unit="m^3/s", doc="largest gas flow") = 3.0
+    rate: Range(0, unit="m^3/s per s", doc="bound on the change of the gas flow") = 10.0
+    leakage_coefficient: Range(0, 0.1, doc="gamma of the leakage law (0.01-0.02 in the "
+                               "literature)") = 0.01
 
     @model_validator(mode="after")
     def _ordered(self):
@@ -310,15 +330,17 @@ class Cavitation(Strict):
     # velocity) or delayed (each section stays where, and as, it was formed; needs the radau
     # transcription for the maneuver's own solves)
     memory: Literal["quasi_steady", "delayed"] = "quasi_steady"
-    depth: Range(0, 1000, lo_open=False) = 20.0  # m, of the trimmed flight (choice)
+    depth: Range(0, 1000, lo_open=False, unit="m", doc="depth of the trimmed flight") = 20.0
     # m of water that an ambient-sigma plan keeps above the CG (a bound on z): nearer the
     # surface the cavity would be vented by the atmosphere, which no law here describes (a
     # choice: ~20 cavity diameters, where the free surface's effect on the cavity is small)
-    min_submergence: Range(0, 1000, lo_open=False) = 5.0
-    atmospheric_pressure: Range(5e4, 2e5) = 101325.0  # Pa
-    vapour_pressure: Range(0, 2e4, lo_open=False) = 2339.0  # Pa: water at 20 C
-    sigma_min: Range(0, 0.1) = 0.01
-    sigma_max: Range(0, 0.1) = 0.025
+    min_submergence: Range(0, 1000, lo_open=False, unit="m",
+                           doc="water kept above the CG by an ambient-sigma plan") = 5.0
+    atmospheric_pressure: Range(5e4, 2e5, unit="Pa") = 101325.0
+    vapour_pressure: Range(0, 2e4, lo_open=False, unit="Pa", doc="2339 Pa: water at 20 C") \
+        = 2339.0
+    sigma_min: Range(0, 0.1, doc="least cavitation number along the plan") = 0.01
+    sigma_max: Range(0, 0.1, doc="largest cavitation number along the plan") = 0.025
     ventilation: Ventilation = Ventilation()
 
     @model_validator(mode="after")
@@ -347,15 +369,17 @@ class Cavitation(Strict):
 
 
 class Environment(Strict):
-    water_density: Range(500, 2000)  # kg/m^3 (water: 1000 fresh, 1025 sea)
-    gravity: Range(1, 30)  # m/s^2
-    kinematic_viscosity: Range(0, 1e-3)  # m^2/s (water ~1e-6)
+    water_density: Range(500, 2000, unit="kg/m^3", doc="water density (1000 fresh, 1025 sea)")
+    gravity: Range(1, 30, unit="m/s^2")
+    kinematic_viscosity: Range(0, 1e-3, unit="m^2/s", doc="kinematic viscosity (water ~1e-6)")
     # sigma, fixed. The Garabedian / Munzer-Reichardt cavity holds for small sigma (slender
     # cavities, sigma << 1); above 0.1 the cavity is not slender. Whether the cavity encloses
     # the body at this sigma depends on the vehicle: checked in config/loader.py (the Table 1
     # vehicle is covered only for sigma below about 0.0286).
-    cavitation_number: Range(0, 0.1, why="a slender supercavity")
-    cavitator_drag_coefficient: Range(0, 2)  # C_D0 of the disk at sigma = 0 (0.82 for a disk)
+    cavitation_number: Range(0, 0.1, why="a slender supercavity",
+                             doc="cavitation number sigma of the trim")
+    cavitator_drag_coefficient: Range(0, 2, doc="C_D0 of the cavitator at sigma = 0 (0.82 for "
+                                      "a disk)")
     cavitation: Cavitation = Cavitation()
 
     @model_validator(mode="after")
@@ -380,12 +404,12 @@ class FinalSolve(Strict):
 class IpoptOptions(Strict):
     tol: Range(0, 1e-2) = 1e-8
     max_iter: Count(gt=0, le=100_000) = 500
-    max_wall_time: Range(0, 86_400) = 300.0  # s, at most a day
+    max_wall_time: Range(0, 86_400, unit="s", doc="wall-time budget of a solve") = 300.0
     # s of CPU time of the process (all its threads: with OpenBLAS's threads the delayed
     # intercept counted 1.45 CPU s per wall s on a quiet machine), IPOPT's max_cpu_time; None:
     # no CPU budget. For batch jobs on a shared machine, where a wall-time budget depends on
     # the load (OPENBLAS_NUM_THREADS=1 makes it count the work alone; docs/solver.md)
-    max_cpu_time: Range(0, 86_400) | None = None
+    max_cpu_time: Range(0, 86_400, unit="s", doc="CPU-time budget of a solve") | None = None
     print_level: Count(ge=0, le=12) = 0
     # adaptive: measured on the first dive step from the trim guess, 350 iterations instead
     # of 896 with IPOPT's default monotone strategy, same optimum
@@ -426,9 +450,10 @@ class Trim(Strict):
     # m/s: the supercavitating speed range of the model (and the shipped maneuvers' bound
     # on u); slower, a vehicle of this size cannot keep a supercavity, faster the
     # incompressible model and the fin data leave their range
-    speed: Range(40, 200, lo_open=False, why="supercavitating flight") = 85.0
+    speed: Range(40, 200, lo_open=False, why="supercavitating flight", unit="m/s",
+                 doc="trim speed") = 85.0
     extra_condition: Literal["least_deflection", "least_thrust", "zero_pitch"] = "least_deflection"
-    max_pitch_deg: Annotated[float, Field(gt=0, lt=90, allow_inf_nan=False, strict=True)] = 15.0
+    max_pitch_deg: Range(0, 90, hi_open=True, unit="deg", doc="largest trim pitch") = 15.0
     # forbid: a trim must keep the transom off the cavity wall (the maneuvers start from it and
     # their no-contact constraint holds from t = 0); allow: a planing trim is accepted
     planing: Literal["forbid", "allow"] = "forbid"
@@ -498,7 +523,8 @@ class QuantityBound(Strict):
 
 
 class EventBound(QuantityBound):
-    s: Annotated[float, Field(ge=0, le=1, strict=True)]  # normalized time t / T of the event
+    s: Annotated[float, Field(ge=0, le=1, strict=True,
+                              description="normalized time t / T of the event")]
 
 
 class Grid(Strict):
@@ -543,9 +569,9 @@ class Grid(Strict):
 
 class FinalTime(Strict):
     # s; the maneuvers last seconds (the 180 deg intercept 18 s), at most ten minutes
-    min: Range(0, 600) = 0.1
-    max: Range(0, 600) = 60.0
-    guess: Range(0, 600) = 1.0  # used with the trim guess
+    min: Range(0, 600, unit="s", doc="shortest final time") = 0.1
+    max: Range(0, 600, unit="s", doc="longest final time") = 60.0
+    guess: Range(0, 600, unit="s", doc="final time of the trim guess") = 1.0
 
     @model_validator(mode="after")
     def _order(self):
@@ -581,8 +607,8 @@ class NoContact(Strict):
 
     enabled: bool = False
     kind: Literal["clearance", "angle"] = "clearance"
-    margin: NonNegative = 0.002  # m, for kind 'clearance'
-    margin_deg: NonNegative = 0.0  # for kind 'angle'
+    margin: Range(0, lo_open=False, unit="m", doc="clearance kept, kind 'clearance'") = 0.002
+    margin_deg: Range(0, lo_open=False, unit="deg", doc="angle kept, kind 'angle'") = 0.0
 
 
 class Verification(Strict):
@@ -591,10 +617,11 @@ class Verification(Strict):
     fly"); a converged plan that does not is not a result (exit code 5)."""
 
     tol: Annotated[float, Field(gt=0, le=1e-3, strict=True)] = 1e-9  # integrator tolerance
-    position: Range(0, 100) = 0.05  # m
-    attitude_deg: Range(0, 90) = 0.2  # deg, rotation angle between flown and planned attitude
-    velocity: Range(0, 50) = 0.05  # m/s, body velocity
-    rate: Range(0, 50) = 0.05  # rad/s, body rates
+    position: Range(0, 100, unit="m", doc="flown position error allowed") = 0.05
+    attitude_deg: Range(0, 90, unit="deg", doc="rotation between flown and planned "
+                        "attitude allowed") = 0.2
+    velocity: Range(0, 50, unit="m/s", doc="body velocity error allowed") = 0.05
+    rate: Range(0, 50, unit="rad/s", doc="body rate error allowed") = 0.05
     # how far the flight's sigma may leave [sigma_min, sigma_max] (a plan may ride the band's
     # edge: its flight then leaves it by the flight's own error, ~1e-6 on the ventilated dive)
     sigma: Range(0, 0.1, lo_open=False) = 5e-4

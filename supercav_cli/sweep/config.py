@@ -12,9 +12,10 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from supercav_cli.config.loader import (check_maneuver, load_maneuver_config, load_model_config,
-                                        located, value_locations, package_config, path_exists, read_yaml,
-                                        resolve_path, validate)
+from supercav_cli.config.loader import (check_kind, check_maneuver, load_maneuver_config,
+                                        load_model_config, located, value_locations,
+                                        package_config, path_exists, read_yaml, resolve_path,
+                                        validate)
 from supercav_cli.config.schema import FieldError, Finite, Strict
 from supercav_cli.errors import ConfigError
 from supercav_cli.families import FAMILIES
@@ -87,6 +88,7 @@ class SweepFile(Strict):
 def load_sweep(path):
     path = Path(path)
     data, lines = read_yaml(path)
+    check_kind(data, "sweep", path)  # e.g. a maneuver file given as a sweep
     return validate(SweepFile, data, path, lines), path
 
 

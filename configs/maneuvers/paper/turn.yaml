@@ -1,3 +1,5 @@
+# The turn in the paper's setting: midpoint rule, no mesh refinement (does not fly).
+# yaml-language-server: $schema=../../schemas/maneuver-turn.json
 # The paper's setting (Ruzzene et al. 2008, section 4): the midpoint rule on the paper's grid,
 # controls constant per interval, no mesh refinement, IPOPT as in the first release. Its plans
 # do not fly within the shipped tolerances (the midpoint rule rings on the vehicle's fast roll

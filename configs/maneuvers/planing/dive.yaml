@@ -1,3 +1,5 @@
+# dive.yaml with the afterbody allowed to plane on the cavity wall.
+# yaml-language-server: $schema=../../schemas/maneuver-dive.json
 # Variant of configs/maneuvers/dive.yaml that lets the afterbody plane (issue 14); otherwise the same.
 # Minimum-time dive (paper section 4, Fig. 7-11): from trim at 85 m/s back to the same trim
 # state (body velocities, level attitude, zero rates) at a new depth, controls back to trim.

@@ -1,3 +1,5 @@
+# turn.yaml with the afterbody allowed to plane on the cavity wall.
+# yaml-language-server: $schema=../../schemas/maneuver-turn.json
 # Variant of configs/maneuvers/turn.yaml that lets the afterbody plane (issue 14); otherwise the same.
 # Minimum-time turn (paper section 4, Fig. 12-14): from trim at 85 m/s to a trimmed state at
 # the same speed on a new heading (left turn, positive heading change about e3 up).

@@ -30,7 +30,8 @@ cases:
   code: 2
   expect:
   - vehicle.mass
-  - valid number
+  - valid number in kg
+  - write it without quotes
   why: a number given as a string
 - file: model/mass_boolean.yaml
   command: trim -c {file}
@@ -44,7 +45,8 @@ cases:
   code: 2
   expect:
   - vehicle.length
-  - valid number
+  - valid number in m
+  - write the number alone
   why: a length with a unit in it
 - file: model/length_negative.yaml
   command: trim -c {file}
@@ -1178,3 +1180,35 @@ cases:
   - the file is empty
   why: an empty sweep file
   line: 1
+- file: model/vehicle_as_model.yaml
+  command: trim -c {file}
+  code: 2
+  line: 1
+  expect:
+  - this looks like a vehicle file, not a model config
+  - 'the vehicle: key of a model config'
+  why: a vehicle file given as a model config (-c torpedo.yaml)
+- file: maneuver/model_as_maneuver.yaml
+  command: dive -m {file}
+  code: 2
+  line: 1
+  expect:
+  - this looks like a model config, not a maneuver file
+  - -c/--config
+  why: a model config given as a maneuver file
+- file: sweep/maneuver_as_sweep.yaml
+  command: sweep {file}
+  code: 2
+  line: 1
+  expect:
+  - this looks like a maneuver file, not a sweep file
+  - -m/--maneuver
+  why: a maneuver file given as a sweep file
+- file: maneuver/depth_with_unit.yaml
+  command: dive --maneuver {file} --nodes 4
+  code: 2
+  expect:
+  - dive.depth
+  - valid number in m
+  - write the number alone
+  why: a dive depth with its unit written in
