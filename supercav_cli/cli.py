@@ -203,9 +203,11 @@ def trim(
         elif not quiet:
             typer.echo(f"trim at {result.speed:g} m/s ({cfg.trim.extra_condition}, "
                        f"sigma = {model.sigma:g})")
-            for label, value, unit in results.trim_summary(model, result):
-                text = f"{value:.6g}" if isinstance(value, float) else str(value)
-                typer.echo(f"  {label:<40s} {text:>14s} {unit}")
+            from supercav_cli.plot.tables import number, table
+
+            rows = [(label, number(value, ".6g"), unit)
+                    for label, value, unit in results.trim_summary(model, result)]
+            typer.echo("\n".join(table(None, rows, "<><", indent="  ", gap=1)))
             typer.echo(f"wrote {output} ({time.perf_counter() - start:.2f} s)")
 
 
@@ -219,6 +221,11 @@ def _progress(quiet, unit, name):
 
 def _print_summary(summary, path):
     from supercav_cli.families import family as family_of
+    from supercav_cli.plot.tables import number, plural
+
+    def line(label, text):
+        """A label in the 29-character column the families' summary_lines use too."""
+        return f"  {label:<28} {text}"
 
     v = summary["verification"]
     t = v["tolerances"]
@@ -230,40 +237,47 @@ def _print_summary(summary, path):
                f"degrees {mesh['min_degree']}-{mesh['max_degree']}")
     lines = [
         f"{summary['family']} {state} ({summary['status']})",
-        f"  duration                     {summary['duration_s']:.4f} s"
+        line("duration", f"{number(summary['duration_s'], '.4f')} s")
         + (f"  (HELD AT final_time.{summary['final_time_at_bound']}: not a minimum-time "
            f"result)" if summary.get("final_time_at_bound") else ""),
-        f"  transcription                {summary['transcription']}; final mesh "
-        f"{mesh['intervals']} intervals, {degrees}, {mesh['points']} points "
-        f"({summary['refinements']} refinements)",
+        line("transcription", f"{summary['transcription']}; final mesh "
+             f"{plural(mesh['intervals'], 'interval')}, {degrees}, "
+             f"{plural(mesh['points'], 'point')} "
+             f"({plural(summary['refinements'], 'refinement')})"),
         *family_of(summary["family"]).summary_lines(summary),
-        f"  peak thrust                  {summary['peak_thrust_N']:.0f} N",
-        f"  peak alpha_p / critical      {summary['peak_alpha_p_deg']:.3f} / "
-        f"{summary['alpha_p_critical_deg']:.3f} deg"
-        f"{'  (CAVITY CONTACT)' if summary['contact'] else ''}",
-        f"  transom clearance (min)      {1e3 * summary['min_transom_clearance_m']:.1f} mm "
-        f"with the model's cavity, {1e3 * summary['min_transom_clearance_delayed_m']:.1f} mm "
-        f"with the delayed cavity of the plan's past",
-        *([f"  sigma / peak ventilation     {summary['sigma_range'][0]:.4f}-"
-           f"{summary['sigma_range'][1]:.4f} / {summary['peak_ventilation_m3_s']:.3g} m^3/s"]
+        line("peak thrust", f"{number(summary['peak_thrust_N'], '.0f')} N"),
+        line("peak alpha_p / critical", f"{number(summary['peak_alpha_p_deg'], '.3f')} / "
+             f"{summary['alpha_p_critical_deg']:.3f} deg"
+             f"{'  (CAVITY CONTACT)' if summary['contact'] else ''}"),
+        line("transom clearance (min)",
+             f"{number(1e3 * summary['min_transom_clearance_m'], '.1f')} mm with the model's "
+             f"cavity, {number(1e3 * summary['min_transom_clearance_delayed_m'], '.1f')} mm "
+             f"with the delayed cavity of the plan's past"),
+        *([line("sigma / peak ventilation", f"{summary['sigma_range'][0]:.4f}-"
+                f"{summary['sigma_range'][1]:.4f} / "
+                f"{number(summary['peak_ventilation_m3_s'], '.3g')} m^3/s")]
           if "peak_ventilation_m3_s" in summary else
-          [f"  sigma                        {summary['sigma_range'][0]:.4f}-"
-           f"{summary['sigma_range'][1]:.4f}"] if "sigma_range" in summary else []),
-        f"  iterations (final / total)   {summary['iterations_final']} / "
-        f"{summary['iterations_total']} over {summary['continuation_steps']} "
-        f"step{'s' if summary['continuation_steps'] != 1 else ''}",
-        f"  solve time / NLP build       {summary['solve_time_s']:.2f} s / "
-        f"{summary['build_time_s']:.2f} s",
-        f"  flown with the stored controls position {v['max_position_error']:.3g} m "
-        f"(tol {t['position']:g}), attitude {v['max_attitude_error_deg']:.3g} deg "
-        f"(tol {t['attitude_deg']:g}), velocity {v['max_velocity_error']:.3g} m/s "
-        f"(tol {t['velocity']:g}), rates {v['max_rate_error']:.3g} rad/s (tol {t['rate']:g})",
+          [line("sigma", f"{summary['sigma_range'][0]:.4f}-{summary['sigma_range'][1]:.4f}")]
+          if "sigma_range" in summary else []),
+        line("iterations (final / total)", f"{summary['iterations_final']} / "
+             f"{summary['iterations_total']} over "
+             f"{plural(summary['continuation_steps'], 'step')}"),
+        line("solve time / NLP build", f"{number(summary['solve_time_s'], '.2f')} s / "
+             f"{number(summary['build_time_s'], '.2f')} s"),
+        line("flown (stored controls)",
+             f"position {number(v['max_position_error'], '.3g')} m (tol {t['position']:g}), "
+             f"attitude {number(v['max_attitude_error_deg'], '.3g')} deg "
+             f"(tol {t['attitude_deg']:g}), velocity {number(v['max_velocity_error'], '.3g')} "
+             f"m/s (tol {t['velocity']:g}), rates {number(v['max_rate_error'], '.3g')} rad/s "
+             f"(tol {t['rate']:g})"),
     ]
     if "end_condition" in v:
         e = v["end_condition"]
-        lines.append(f"  flown end condition          {e['name']} {e['value']:.3g} {e['unit']} "
-                     f"(allowed {e['limit']:g}): {'met' if e['ok'] else 'MISSED'}")
-    lines += [f"  |q| drift of the plan        {v['quaternion_norm_drift']:.1e}", f"wrote {path}"]
+        lines.append(line("flown end condition", f"{e['name']} {number(e['value'], '.3g')} "
+                          f"{e['unit']} (allowed {e['limit']:g}): "
+                          f"{'met' if e['ok'] else 'MISSED'}"))
+    lines += [line("|q| drift of the plan", number(v["quaternion_norm_drift"], ".1e")),
+              f"wrote {path}"]
     typer.echo("\n".join(lines))
 
 
@@ -614,16 +628,19 @@ def _report_sweep(rows, out, wall, quiet, json_out, head=None):
     elif not quiet:
         if head:
             typer.echo(head)
-        typer.echo(f"{'case':<9} {'value':>8} {'status':>12} {'T s':>8} {'iter':>6} "
-                   f"{'solve s':>8} {'flown m':>9} {'deg':>7} {'rad/s':>7}")
-        for name, r in rows.items():
-            status = ("verified" if r.get("verified") else "NOT VERIFIED" if r["converged"]
-                      else "FAILED")
-            typer.echo(f"{name:<9} {r['value']:8g} {status:>12} {r['duration_s']:8.4f} "
-                       f"{r['iterations_total']:6d} {r['solve_time_s']:8.2f} "
-                       f"{r['max_position_error_m']:9.3g} "
-                       f"{r.get('max_attitude_error_deg', float('nan')):7.3g} "
-                       f"{r.get('max_rate_error_rad_s', float('nan')):7.3g}")
+        from supercav_cli.plot.tables import number, table
+
+        cells = [[name, number(r["value"]),
+                  "verified" if r.get("verified") else "NOT VERIFIED" if r["converged"]
+                  else "FAILED", number(r["duration_s"], ".4f"), str(r["iterations_total"]),
+                  number(r["solve_time_s"], ".2f"), number(r["max_position_error_m"], ".3g"),
+                  number(r.get("max_attitude_error_deg", float("nan")), ".3g"),
+                  number(r.get("max_rate_error_rad_s", float("nan")), ".3g")]
+                 for name, r in rows.items()]
+        # the last three: the largest errors of the plan flown with its stored controls
+        typer.echo("\n".join(table(("case", "value", "status", "T [s]", "iterations",
+                                     "solve [s]", "flown error [m]", "[deg]", "[rad/s]"),
+                                    cells, "<><>>>>>>")))
         typer.echo(f"wrote {out} ({wall:.1f} s)")
     if not converged:
         raise typer.Exit(EXIT_NO_SOLUTION)
@@ -720,16 +737,23 @@ def plot(
     """Figures of a maneuver or a sweep (the paper's Fig. 7-20).
 
     Trajectory, controls, states, Euler angles, alpha_p, fin immersions; for a sweep also the
-    family summary."""
+    family summary. A maneuver file is flown with its stored controls first, as `supercav
+    verify` flies it (the flown figure shows that flight); a sweep's cases are checked for NaN
+    or Inf. If verify would not accept the file (NaN or Inf in the plan, controls that no
+    longer fly it, stored configs it cannot read), the figures are still written, showing the
+    file as stored, verify's message is printed as a warning, and the exit code is 5."""
     with handled_errors():
         from supercav_cli.plot.render import plot_file
 
         start = time.perf_counter()
-        paths = plot_file(file, output, fmt, overwrite)
+        paths, problem = plot_file(file, output, fmt, overwrite)
         if not quiet:
             for path in paths:
                 typer.echo(f"wrote {path}")
             typer.echo(f"{len(paths)} figures ({time.perf_counter() - start:.1f} s)")
+        if problem is not None:
+            typer.echo(f"supercav: warning: {problem}", err=True)
+            raise typer.Exit(EXIT_NOT_VERIFIED)
 
 
 @app.command()
@@ -843,6 +867,34 @@ def verify(
             raise typer.Exit(EXIT_NOT_VERIFIED)
 
 
+def fly_summary_lines(plan, runs, scenario_name, wall, summaries):
+    """The lines `supercav fly` prints: one table row per controller (its columns as wide as
+    their numbers), then the re-planning figures of a replan controller."""
+    from supercav_cli.plot.tables import number, plural, table
+
+    first = next(iter(summaries.values()))
+    unit = first["end_unit"]
+    lines = [f"{plan} flown {plural(runs, 'time')} in {scenario_name} ({wall:.1f} s); "
+             f"{first['end_condition']} allowed {number(first['end_limit'])} {unit}:"]
+    cells = [[c, f"{s['successes']}/{s['runs']}", number(100 * s["success_rate"], ".1f"),
+              f"{number(100 * s['wilson_low'], '.1f')}-{number(100 * s['wilson_high'], '.1f')}",
+              number(s["mean_miss"], ".3g"), number(s["p95_miss"], ".3g"),
+              number(s["worst_miss"], ".3g"), number(1000 * s["worst_clearance"], ".1f")]
+             for c, s in summaries.items()]
+    lines += table(("controller", "success", "rate [%]", "95 % interval [%]", f"mean [{unit}]",
+                    f"95th pct. [{unit}]", f"worst [{unit}]", "min clearance [mm]"),
+                   cells, "<>>>>>>>", indent="  ")
+    for c, s in summaries.items():
+        if "replan_rate_hz" in s:
+            lines.append(f"  {c}: re-planning {number(s['replan_rate_hz'], '.2f')} Hz achieved, "
+                         f"{plural(s['replan_solves'], 'solve')} (median "
+                         f"{number(1000 * s['solve_time_median'], '.0f')} ms, 95th percentile "
+                         f"{number(1000 * s['solve_time_p95'], '.0f')} ms), late "
+                         f"{number(100 * s['late_share'], '.0f')} %, failed "
+                         f"{number(100 * s['failed_share'], '.0f')} %")
+    return lines
+
+
 @app.command()
 def fly(
     plan: Path = typer.Argument(..., help="A maneuver HDF5 file written by supercav (dive, "
@@ -936,23 +988,7 @@ def fly(
                                    "scenario": str(sc_path), "runs": n, "seed": seed,
                                    "wall_time_s": wall, "controllers": summaries}, indent=2))
         elif not quiet:
-            typer.echo(f"{plan} flown {n} time{'s' if n != 1 else ''} in {sc_path.name} "
-                       f"({wall:.1f} s):")
-            for c, s_ in summaries.items():
-                typer.echo(f"  {c:<10s} success {s_['successes']}/{s_['runs']} "
-                           f"({100 * s_['success_rate']:.1f} %, 95 % interval "
-                           f"{100 * s_['wilson_low']:.1f}-{100 * s_['wilson_high']:.1f} %); "
-                           f"{s_['end_condition']} mean {s_['mean_miss']:.3g}, "
-                           f"95th percentile {s_['p95_miss']:.3g}, worst {s_['worst_miss']:.3g} "
-                           f"{s_['end_unit']} (allowed {s_['end_limit']:g}); worst clearance "
-                           f"{1000 * s_['worst_clearance']:.1f} mm")
-                if "replan_rate_hz" in s_:
-                    typer.echo(f"  {'':<10s} re-planning {s_['replan_rate_hz']:.2f} Hz achieved, "
-                               f"{s_['replan_solves']} solves (median "
-                               f"{1000 * s_['solve_time_median']:.0f} ms, 95th percentile "
-                               f"{1000 * s_['solve_time_p95']:.0f} ms), late "
-                               f"{100 * s_['late_share']:.0f} %, failed "
-                               f"{100 * s_['failed_share']:.0f} %")
+            typer.echo("\n".join(fly_summary_lines(plan, n, sc_path.name, wall, summaries)))
             typer.echo(f"wrote {out}")
 
 

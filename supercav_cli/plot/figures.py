@@ -19,6 +19,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.ticker import MaxNLocator
 
 import mpl_toolkits.mplot3d  # noqa: F401  (registers the 3-D projection)
 
@@ -44,12 +45,18 @@ def vertical_view(case):
     return fam is not None and fam.view == "vertical"
 
 
+def shown_name(name):
+    """A control's or fin's name as every figure writes it: "rudder 2" (stored "rudder_2")."""
+    return name.replace("_", " ")
+
+
 def case_label(case):
     p, v = case.get("parameter"), case.get("value")
     fam = FAMILIES.get(case.get("family"))
     par = fam.sweep_parameter(p) if fam and p else None
     if par is not None and par is not fam.primary:
-        text = f"{par.name} = {v:g}"
+        unit = "" if par.unit in ("", "1") else f" {par.unit}"
+        text = f"{par.label} = {v:g}{unit}"
     else:
         unit = case.get("unit") or (par.unit if par else "")
         text = f"{v:g}" + ("" if unit in ("", "1") else f" {unit}")
@@ -159,46 +166,80 @@ def figure_trajectory(cases):
         fig.suptitle(_title(cases, "Trajectory"))
         _key(cases, fig, [ax])
         return fig
-    fig = new_figure(13, 6)
-    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
-    ax2 = fig.add_subplot(1, 2, 2)
+    fig = new_figure(13, 8.5)
+    grid = fig.add_gridspec(2, 2, height_ratios=(3.0, 1.3), width_ratios=(1.2, 1.0))
+    ax3 = fig.add_subplot(grid[0, 0], projection="3d")
+    ax2 = fig.add_subplot(grid[0, 1])
+    axd = fig.add_subplot(grid[1, :])
     for c, col in zip(cases, colors):
         s, o = c["states"], c["outputs"]
         line, = ax3.plot(s["x"], s["y"], -s["z"], color=col, lw=1.6)
         line.set_gid(f"{_case_key(c)}:path3d")
         line, = ax2.plot(s["x"], s["y"], color=col, lw=1.6)
         line.set_gid(f"{_case_key(c)}:plan")
+        line, = axd.plot(c["time"], -s["z"], color=col, lw=1.6)
+        line.set_gid(f"{_case_key(c)}:depth")
         if "target_x" in o:
             tx, ty, tz = o["target_x"], o["target_y"], o["target_z"]
-            line, = ax3.plot(tx, ty, -tz, color=col, lw=1.2, ls="--")
-            line.set_gid(f"target:{_case_key(c)}")
-            line, = ax2.plot(tx, ty, color=col, lw=1.2, ls="--")
-            line.set_gid(f"target:{_case_key(c)}")
+            for ax, xyz in ((ax3, (tx, ty, -tz)), (ax2, (tx, ty)), (axd, (c["time"], -tz))):
+                line, = ax.plot(*xyz, color=col, lw=1.2, ls="--")
+                line.set_gid(f"target:{_case_key(c)}")
             ax2.plot(tx[-1], ty[-1], "o", color=col, ms=5, mfc="none")
     ax3.plot([0], [0], [0], "k^", ms=6)
     ax2.plot([0], [0], "k^", ms=6, label="start")
+    exaggeration = _box_to_scale(ax3)
     ax3.set_xlabel("x [m]")
     ax3.set_ylabel("y [m]")
     ax3.set_zlabel("depth [m]")
     ax3.invert_zaxis()  # depth positive down: deeper is lower
-    ax3.set_box_aspect(None, zoom=0.88)  # keep the z label clear of the plan view
-    ax3.set_title("3-D path (depth positive down, axes not to scale)", fontsize="medium")
+    ax3.set_title("3-D path (depth positive down; x and y to scale, "
+                  + ("depth too)" if exaggeration == 1 else
+                     f"depth exaggerated {exaggeration:g}x)"), fontsize="medium")
     ax2.set_xlabel("x [m]")
     ax2.set_ylabel("y [m]")
     ax2.set_aspect("equal", adjustable="datalim")
     ax2.grid(True, alpha=0.3)
-    handles = [Line2D([], [], color="k", marker="^", ls="none")]
-    labels = ["start"]
+    # the legend's lines are drawn as the paths are: in the case's colour for one case; for a
+    # family (one colour per case, see the case legend) in grey
+    key = colors[0] if len(cases) == 1 else "0.3"
+    handles = [Line2D([], [], color="k", marker="^", ls="none"),
+               Line2D([], [], color=key, lw=1.6)]
+    labels = ["start", "vehicle"]
     if any("target_x" in c["outputs"] for c in cases):
-        handles += [Line2D([], [], color="0.3", lw=1.6),
-                    Line2D([], [], color="0.3", lw=1.2, ls="--"),
-                    Line2D([], [], color="0.3", marker="o", mfc="none", ls="none")]
-        labels += ["vehicle", "target path", "target at T"]
+        handles += [Line2D([], [], color=key, lw=1.2, ls="--"),
+                    Line2D([], [], color=key, marker="o", mfc="none", ls="none")]
+        labels += ["target path", "target at T"]
     ax2.legend(handles, labels, loc="best", fontsize="small")
-    ax2.set_title("plan view", fontsize="medium")
+    ax2.set_title("plan view (to scale)", fontsize="medium")
+    axd.set_xlabel("time [s]")
+    axd.set_ylabel("depth [m]\n(positive down)")
+    axd.invert_yaxis()
+    axd.grid(True, alpha=0.3)
+    axd.set_title("depth", fontsize="medium")
+    _flat_axis(axd)
     fig.suptitle(_title(cases, "Trajectory"))
-    _key(cases, fig, [ax3, ax2])
+    _key(cases, fig, [ax3, ax2, axd])
     return fig
+
+
+def _box_to_scale(ax3, depth_share=0.25):
+    """Give a 3-D axes' box the proportions of its data: x and y on one scale, and depth on it
+    too unless its span is under ``depth_share`` of the horizontal one, in which case depth
+    is stretched by the smallest 1-2-5 factor that makes it that tall (a 1 m weave in a 600 m
+    turn would otherwise be a flat line, or, stretched to a cube, a coil spring). Returns the
+    factor (1: to scale)."""
+    spans = [hi - lo for lo, hi in (ax3.get_xlim3d(), ax3.get_ylim3d(), ax3.get_zlim3d())]
+    horizontal = max(spans[0], spans[1], 1e-9)
+    factor = 1.0
+    if spans[2] < depth_share * horizontal:
+        want = depth_share * horizontal / max(spans[2], 1e-9)
+        steps = [m * 10.0 ** e for e in range(0, 7) for m in (1, 2, 5)]
+        factor = next((f for f in steps if f >= want), steps[-1])
+    ax3.set_box_aspect((spans[0], spans[1], spans[2] * factor), zoom=0.95)
+    for axis, span in ((ax3.xaxis, spans[0]), (ax3.yaxis, spans[1])):
+        # a short side of a box to scale is narrow: as few tick labels as it has room for
+        axis.set_major_locator(MaxNLocator(max(2, round(5 * span / horizontal))))
+    return factor
 
 
 # ---------------------------------------------------------------------------- controls
@@ -245,16 +286,16 @@ def figure_controls(cases):
         lo, hi = cases[0]["bounds"].get(name, (None, None))
         _bound_lines(ax, lo, hi, scale, name)
         fixed = "" if name not in cases[0]["fixed"] else " (held fixed)"
-        ax.set_ylabel(f"{name} [{unit}]")
-        ax.set_title(name.replace("_", " ") + fixed, fontsize="medium")
+        ax.set_ylabel(f"{shown_name(name)} [{unit}]")
+        ax.set_title(shown_name(name) + fixed, fontsize="medium")
         ax.grid(True, alpha=0.3)
     for k in range(len(names), nrow * ncol):
         axes.flat[k].set_visible(False)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    if len(names) % ncol:
-        axes.flat[len(names) - 1].xaxis.set_tick_params(labelbottom=True)
-        axes.flat[len(names) - 1].set_xlabel("time [s]")
+    for k in range(len(names), nrow * ncol):  # above an empty cell: the time axis shown
+        axes.flat[k - ncol].xaxis.set_tick_params(labelbottom=True)
+        axes.flat[k - ncol].set_xlabel("time [s]")
     fig.suptitle(_title(cases, "Controls") + "  (dashed: actuator bounds; "
                  + ("linear between the values, as flown)" if linear else
                     "piecewise constant, as flown)"))
@@ -378,7 +419,7 @@ def figure_immersions(cases):
     for k, name in enumerate(names):
         ax = axes.flat[k]
         _case_lines(ax, cases, colors, name, lambda c, name=name: c["outputs"][name])
-        ax.set_title(name.replace("immersion_", "").replace("_", " "), fontsize="medium")
+        ax.set_title(shown_name(name.replace("immersion_", "")), fontsize="medium")
         ax.set_ylabel("immersion [-]")
         ax.set_ylim(-0.03, 1.03)  # 0: inside the cavity, 1: fully wetted
         ax.grid(True, alpha=0.3)
@@ -479,9 +520,26 @@ def flight_errors(case):
     return pos, np.degrees(2 * np.arccos(np.clip(dot, -1, 1))), rate
 
 
+# the flown errors' axes show this many decades below the tolerance: the exact zero at t = 0
+# (both start from the stored initial state) and round-off would otherwise stretch them down
+# to 1e-12 and squeeze what matters, the errors near their tolerance, into the top
+ERROR_DECADES = 5
+
+
+def error_floor(tolerance, errors):
+    """The lower limit of a flown-error axis: ERROR_DECADES below the tolerance (or below the
+    largest error without one), rounded down to a power of ten."""
+    errors = np.asarray(errors, float)
+    errors = errors[np.isfinite(errors)]
+    top = tolerance if tolerance is not None and np.isfinite(tolerance) and tolerance > 0 \
+        else (errors.max() if errors.size and errors.max() > 0 else 1.0)
+    return 10.0 ** (np.floor(np.log10(top)) - ERROR_DECADES)
+
+
 def figure_flown(cases):
     """The plan against its flight: the path as planned (solid) and as flown with the stored
-    controls (dashed), and the flown errors along the maneuver with their tolerances."""
+    controls (dashed), and the flown errors along the maneuver against their tolerances (log
+    axes from ERROR_DECADES below the tolerance; smaller errors are drawn at the bottom)."""
     cases = [c for c in cases if c.get("flown")]
     fig = new_figure(13, 7)
     if not cases:
@@ -501,28 +559,39 @@ def figure_flown(cases):
     ax.set_ylabel("depth [m] (positive down)" if dive else "y [m]")
     if dive:
         ax.invert_yaxis()
-    ax.set_title("path: planned (solid) and flown (dashed)", fontsize="medium")
+    key = colors[0] if len(cases) == 1 else "0.3"  # a family: the case legend gives colours
+    ax.legend([Line2D([], [], color=key, lw=1.6), Line2D([], [], color=key, lw=1.1,
+                                                         ls=(0, (3, 2)))],
+              ["planned", "flown with the stored controls"], loc="best", fontsize="small")
+    ax.set_title("path", fontsize="medium")
     ax.grid(True, alpha=0.3)
-    panels = [(axes[0, 1], 0, "position error [m]", "position"),
-              (axes[1, 0], 1, "attitude error [deg]", "attitude_deg"),
-              (axes[1, 1], 2, "body-rate error [rad/s]", "rate")]
-    for ax, k, label, tol_key in panels:
-        for c, col in zip(cases, colors):
-            err = flight_errors(c)[k]
-            line, = ax.plot(c["time"], np.maximum(err, 1e-12), color=col, lw=1.4)
-            line.set_gid(f"{_case_key(c)}:error_{tol_key}")
+    panels = [(axes[0, 1], 0, "position error", "m", "position"),
+              (axes[1, 0], 1, "attitude error", "deg", "attitude_deg"),
+              (axes[1, 1], 2, "body-rate error", "rad/s", "rate")]
+    for ax, k, what, unit, tol_key in panels:
         tol = cases[0]["verification"].get(f"tolerance_{tol_key}")
+        errors = [flight_errors(c)[k] for c in cases]
+        floor = error_floor(tol, np.concatenate(errors))
+        for c, col, err in zip(cases, colors, errors):
+            # both start from the stored initial state: the error at t = 0 is zero by
+            # construction, and on a log axis a drop to the bottom that says nothing
+            start = 1 if err[0] == 0 else 0
+            line, = ax.plot(c["time"][start:], np.maximum(err[start:], floor), color=col,
+                            lw=1.4)
+            line.set_gid(f"{_case_key(c)}:error_{tol_key}")
         if tol is not None and np.isfinite(tol):
-            line = ax.axhline(tol, color="0.35", ls="--", lw=1.0)
+            line = ax.axhline(tol, color="0.35", ls="--", lw=1.0,
+                              label=f"tolerance {tol:g} {unit}")
             line.set_gid(f"bound:{tol_key}:max")
+            ax.legend(loc="lower right", fontsize="small")
         ax.set_yscale("log")
-        ax.set_ylabel(label)
+        ax.set_ylim(bottom=floor)
+        ax.set_ylabel(f"{what} [{unit}]")
         ax.set_xlabel("time [s]")
-        ax.grid(True, alpha=0.3, which="both")
+        ax.grid(True, alpha=0.3)
     verdict = ", ".join(sorted({"verified" if c["verification"].get("verified") else
                                 "NOT VERIFIED" for c in cases}))
-    fig.suptitle(_title(cases, "Flown with the stored controls") + f"  ({verdict}; dashed "
-                 "lines: tolerances)")
+    fig.suptitle(_title(cases, "Flown with the stored controls") + f"  ({verdict})")
     _key(cases, fig, axes)
     return fig
 

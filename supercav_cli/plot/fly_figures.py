@@ -14,7 +14,7 @@ Lines carry a ``gid``: ``"<controller>:run:<k>"``, ``"plan"``, ``"target"``,
 
 import numpy as np
 
-from supercav_cli.plot.figures import _control_scale, family_title, new_figure
+from supercav_cli.plot.figures import _control_scale, family_title, new_figure, shown_name
 
 X, Y, Z = 6, 7, 8  # the position's states
 MISSED, FLOWN, PLAN = "tab:red", "tab:blue", "black"
@@ -46,8 +46,8 @@ def figure_fan(data):
                     label="target")
         s = c["summary"]
         ax.set_title(f"{name}: {s.get('successes', 0)} of {s.get('runs', 0)} succeed")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("depth (m)" if vertical else "y (m)")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("depth [m] (positive down)" if vertical else "y [m]")
         if vertical:
             ax.invert_yaxis()
         else:
@@ -74,7 +74,7 @@ def figure_miss(data):
         ax.axvline(limit, color="black", ls="--", lw=1, gid="limit",
                    label=f"limit {limit:g} {data['end_unit']}")
     name = next(iter(data["controllers"].values()))["summary"].get("end_condition", "end")
-    ax.set_xlabel(f"{name} ({data['end_unit']})")
+    ax.set_xlabel(f"{name} [{data['end_unit']}]")
     ax.set_ylabel("fraction of runs at or below")
     ax.set_ylim(0, 1.02)
     values = [v for c in data["controllers"].values() for v in c["figures"]["end_value"]
@@ -89,7 +89,9 @@ def figure_miss(data):
 def figure_controls(data):
     ctrls = data["controllers"]
     first = next(iter(ctrls.values()))
-    names = list(first["commanded"])
+    # the maneuver figures' order: thrust, cavitator, fins (HDF5 lists them alphabetically)
+    names = [n for n in data["bounds"] if n in first["commanded"]]
+    names += [n for n in first["commanded"] if n not in names]
     fig = new_figure(10.0, 2.2 * len(names) + 0.8)
     axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
     t = data["time"]
@@ -107,9 +109,9 @@ def figure_controls(data):
                 if value is not None and np.isfinite(value):
                     ax.axhline(value * scale, color="black", ls=":", lw=1,
                                gid=f"bound:{control}:{which}")
-        ax.set_ylabel(f"{control.replace('_', ' ')} ({unit})")
+        ax.set_ylabel(f"{shown_name(control)} [{unit}]")
     axes[0].legend(loc="best", fontsize=8)
-    axes[-1].set_xlabel("time (s)")
+    axes[-1].set_xlabel("time [s]")
     fig.suptitle("commands of every run against the actuator limits (dotted)")
     return fig
 

@@ -1,8 +1,11 @@
 """Write figures to files: all targets are checked before anything is rendered, and each file
-is written atomically (io/files.py: an interrupted run leaves no half file, the umask holds)."""
+is written atomically (io/files.py: an interrupted run leaves no half file, the umask holds).
+A maneuver file is flown as `supercav verify` flies it before it is drawn (flight_problem)."""
 
 import os
 from pathlib import Path
+
+import numpy as np
 
 from supercav_cli.errors import ConfigError, OutputError
 from supercav_cli.io.files import atomic_output, check_output
@@ -52,8 +55,38 @@ def save_figures(figs, outdir, prefix, fmt="png", overwrite=False):
     return [save_figure(figs[name], path, fmt, overwrite) for name, path in paths.items()]
 
 
+def flight_problem(path, data):
+    """What `supercav verify` says of a file it does not accept, in its words (None if it
+    accepts it), and its flight (None without one).
+
+    A maneuver file is flown as verify flies it (results.verify_file); a sweep file, which
+    verify does not take, is checked for NaN or Inf in each case's plan (its cases were
+    flown when they were solved, see /case_NNN/verification)."""
+    from supercav_cli import results
+
+    if data["kind"] == "sweep":
+        for case in data["cases"]:
+            values = list(case["states"].values()) + list(case["controls"].values())
+            if not all(np.all(np.isfinite(v)) for v in values):
+                return (f"{path}[/{case['name']}]: the stored plan holds NaN or Inf values "
+                        f"(nothing to fly)"), None
+        return None, None
+    try:
+        check = results.verify_file(path)
+    except ConfigError as exc:
+        return str(exc), None
+    if not check.verified:
+        return f"{path}: NOT VERIFIED: {'; '.join(check.failures())}", check
+    return None, check
+
+
 def plot_file(path, outdir=None, fmt="png", overwrite=False):
-    """Figures of one maneuver or sweep file; returns the written paths."""
+    """Figures of one maneuver, sweep or fly file: (the written paths, a problem or None).
+
+    The problem is what `supercav verify` says of a maneuver file it does not accept (see
+    flight_problem): the figures are still drawn, as the file stores the plan, and the
+    ``flown`` figure shows this flight of the stored controls (the stored one if there is
+    none)."""
     from supercav_cli.plot.figures import MANEUVER_FIGURES, figures_for
     from supercav_cli.plot.readers import read_result
 
@@ -70,11 +103,19 @@ def plot_file(path, outdir=None, fmt="png", overwrite=False):
             figs = fly_figures(data)
         except (KeyError, ValueError, IndexError, TypeError) as exc:
             raise ConfigError(f"{path}: damaged supercav fly file ({exc})") from None
-        return save_figures(figs, outdir, path.stem, fmt, overwrite)
+        return save_figures(figs, outdir, path.stem, fmt, overwrite), None
     names = list(MANEUVER_FIGURES) + (["summary"] if data["kind"] == "sweep" else [])
     check_targets(figure_paths(names, outdir, path.stem, fmt).values(), overwrite)
+    problem, check = flight_problem(path, data)  # after the targets: nothing flown in vain
+    if check is not None:
+        from supercav_cli.model.states import STATE
+
+        data["flown"] = {n: check.states[:, i] for i, n in enumerate(STATE.names)}
+    if data["kind"] == "maneuver":
+        data["verification"] = {**data["verification"],
+                                "verified": problem is None and check is not None}
     try:
         figs = figures_for(data)
     except (KeyError, ValueError, IndexError, TypeError) as exc:  # a file damaged otherwise
         raise ConfigError(f"{path}: damaged supercav result file ({exc})") from None
-    return save_figures(figs, outdir, path.stem, fmt, overwrite)
+    return save_figures(figs, outdir, path.stem, fmt, overwrite), problem

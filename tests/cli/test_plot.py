@@ -100,7 +100,8 @@ def assert_png(path):
 # the turn's PNGs are written by the command line test, the sweep's by the report test
 @pytest.mark.parametrize("kind", ["dive", "track"])
 def test_plot_writes_valid_pngs(files, kind, tmp_path):
-    paths = plot_file(files[kind], tmp_path)
+    paths, problem = plot_file(files[kind], tmp_path)
+    assert problem is None  # the plan flies, as verify would say
     expected = FIGURES + (("summary",) if kind == "sweep" else ())
     stem = files[kind].stem
     assert sorted(p.name for p in paths) == sorted(f"{stem}-{n}.png" for n in expected)
@@ -203,7 +204,7 @@ def test_turn_and_track_trajectories_are_3d_with_target_path(files):
         tx, ty, tz = (h5[f"outputs/target_{a}"][()] for a in "xyz")
     fig = F.figure_trajectory([track])
     hits = lines_by_gid(fig)[f"target:{track['name']}"]
-    assert len(hits) == 2  # 3-D view and plan view
+    assert len(hits) == 3  # 3-D view, plan view and depth panel
     xs, ys, zs = [line for ax, line in hits if ax.name == "3d"][0].get_data_3d()
     np.testing.assert_allclose(xs, tx)
     np.testing.assert_allclose(ys, ty)

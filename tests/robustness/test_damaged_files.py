@@ -140,14 +140,17 @@ def test_damaged_file_is_refused(good, tmp_path, damage, command):
     assert str(path) in msg
 
 
-# one of each kind is drawn (7 figures take ~2 s); every one of them is refused by verify
+# one of each kind is drawn (7 figures take ~2 s); verify refuses every one of them, and plot
+# says so in verify's words, as a warning, with exit code 5 (cli.py `plot`)
 @pytest.mark.parametrize("damage", ["NaN in states/u", "no config", "maneuver_config invalid"])
-def test_odd_values_or_configs_are_drawn_but_not_flown(good, tmp_path, damage):
+def test_odd_values_or_configs_are_drawn_with_verify_s_refusal(good, tmp_path, damage):
     path = damaged(good, tmp_path, damage)
     res = CliRunner().invoke(app, ["plot", str(path), "-o", str(tmp_path / "f"), "-q"])
-    assert res.exit_code == 0, res.output
+    assert res.exit_code == 5, res.output
     assert len(list((tmp_path / "f").glob("bad-*.png"))) == 7
-    refused(["verify", path], tmp_path)
+    error = refused(["verify", path], tmp_path)
+    assert res.stderr.strip().splitlines() == [
+        error.replace("supercav: error: ", "supercav: warning: ", 1)]
 
 
 def _flip_every(b, k):
@@ -181,6 +184,9 @@ def test_corrupt_bytes_are_refused(good, tmp_path, damage, command):
         return
     assert res.exit_code in (2, 5), res.output  # refused, or flown and not verified
     assert len(res.stderr.strip().splitlines()) == 1, res.stderr
+    if command == "plot" and res.exit_code == 5:  # drawn, with verify's verdict as a warning
+        assert res.stderr.startswith("supercav: warning: "), res.stderr
+        return
     assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 

@@ -1,0 +1,35 @@
+"""Text tables of the command line (trim, maneuver summary, sweep, fly): numbers formatted one
+way everywhere, columns as wide as their widest cell, words that agree with their counts.
+
+No matplotlib here: the command line imports this module for every table it prints.
+"""
+
+import math
+
+
+def number(value, spec="g"):
+    """``value`` formatted with ``spec``, but an exact zero (or -0.0) as "0": "0.0000",
+    "0.0e+00" and "-0" say less than "0" about a value that is exactly zero."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and value == 0:
+        return "0"
+    if isinstance(value, float) and not math.isfinite(value):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    return format(value, spec)
+
+
+def plural(count, word, words=None):
+    """'1 step', '2 steps', '0 steps' (``words``: an irregular plural)."""
+    return f"{count} {word if count == 1 else (words or word + 's')}"
+
+
+def table(header, rows, align, indent="", gap=2):
+    """Lines of a table whose columns are as wide as their widest cell (header included),
+    so that no number pushes the columns beside it out of line.
+
+    ``header``: column titles, or None for a table without them; ``rows``: lists of cells
+    (formatted strings); ``align``: one "<" (left) or ">" (right) per column; ``indent``:
+    prefix of every line; ``gap``: spaces between columns."""
+    cells = ([list(header)] if header else []) + [[str(c) for c in row] for row in rows]
+    widths = [max(len(row[k]) for row in cells) for k in range(len(align))]
+    return [indent + (" " * gap).join(f"{cell:{a}{w}}" for cell, a, w in zip(row, align, widths))
+            .rstrip() for row in cells]
