@@ -181,7 +181,7 @@ def trim(
 
         start = time.perf_counter()
         cfg = api.load_model_config(config, speed=speed, sigma=sigma)
-        check_output(output, overwrite)
+        check_output(output, overwrite, result_file=True)
         output = Path(output)
         model = api.build_model(cfg)
         if dry_run:
@@ -289,7 +289,7 @@ def check_outputs(output, overwrite):
     from supercav_cli.errors import OutputError
     from supercav_cli.io.files import check_output
 
-    check_output(output, overwrite)
+    check_output(output, overwrite, result_file=True)
     output = Path(output)
     for path, what in ((results.not_converged_path(output), "the best iterate of an earlier "
                         "failed run"), (results.not_verified_path(output), "a plan of an "
@@ -598,6 +598,9 @@ def sweep(
 
         file = find_config(file, "sweeps/")  # a path, or a shipped name: dives, dives.yaml
         out = output if output is not None else str(Path("outputs") / f"{file.stem}.h5")
+        from supercav_cli.io.files import check_output
+
+        check_output(out, True, result_file=True)  # the sweep checks an existing one itself
 
         from supercav_cli import interrupt
         from supercav_cli.progress import SweepProgress
@@ -668,14 +671,16 @@ def rerun(
         from supercav_cli.families import family as family_of
 
         out = output if output is not None else \
-            str(file.with_name(file.stem + ".rerun" + file.suffix))
+            str(file.with_name(file.stem + ".rerun.h5"))
         stored = results.load_stored_run(file)
         if stored.kind == "trim":
             from supercav_cli.io.files import check_output
 
-            check_output(out, overwrite)
-        elif stored.kind != "sweep":  # a sweep checks its own output (sweep/runner.py)
+            check_output(out, overwrite, result_file=True)
+        elif stored.kind != "sweep":  # a sweep checks an existing output itself (sweep/runner)
             check_outputs(out, overwrite)
+        else:
+            check_output(out, True, result_file=True)
         out = Path(out)
         extra = {"rerun_of": str(file.resolve()), "rerun_of_command_line": stored.command_line,
                  "rerun_of_version": stored.version}
@@ -911,6 +916,12 @@ def fly(
                                        "scenario's runs."),
     seed: int = typer.Option(0, "--seed", help="Run k's world depends only on (seed, k)."),
     workers: int = typer.Option(1, "--workers", help="Local processes."),
+    scheduler: Optional[str] = typer.Option(None, help="Dask scheduler address, e.g. "
+                                            "tcp://host:8786: the runs as tasks on a cluster "
+                                            "(needs pip install 'supercav\\[dask]'; the "
+                                            "workers read PLAN by its absolute path)."),
+    connect_timeout: float = typer.Option(10.0, min=0.1, max=600.0, help="Seconds to wait "
+                                          "for the Dask scheduler before giving up."),
     output: Optional[str] = typer.Option(None, "--output", "-o", help="HDF5 file. Default: "
                                          "outputs/<plan stem>-fly.h5."),
     overwrite: bool = OverwriteOpt,
@@ -951,7 +962,12 @@ def fly(
             raise ConfigError(f"--workers: {workers} is outside [1, 64]")
         out = Path(output) if output is not None else Path("outputs") / f"{Path(plan).stem}-fly.h5"
         plan_obj = load_plan(plan)
-        check_output(out, overwrite)
+        check_output(out, overwrite, result_file=True)
+        client = None
+        if scheduler:  # connected before anything is written
+            from supercav_cli.sweep.runner import dask_client
+
+            client = dask_client(scheduler, connect_timeout)
         scenario_yaml = yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False)
         parts = store.RunParts(out, {"plan": str(Path(plan).resolve()),
                                      "plan_digest": store.digest(plan),
@@ -972,7 +988,8 @@ def fly(
                                     for c, r in result.items())
                 typer.echo(f"[{len(finished)}/{n}] run {k}: {figures}", err=True)
 
-        results = run_study(plan, scenario_yaml, names, n, seed, workers, progress, kept)
+        results = run_study(plan, scenario_yaml, names, n, seed, workers, progress, kept,
+                            client)
         summaries = {c: summary(rs) for c, rs in results.items()}
         wall = time_.perf_counter() - start
         gains = None

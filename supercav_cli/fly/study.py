@@ -15,6 +15,7 @@ The summary per controller gives the success rate with its 95 % Wilson score int
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -402,24 +403,58 @@ def fly_runs(plan_path, scenario_yaml, controllers, seed, runs):
     return [study.run(seed, k) for k in runs]
 
 
+def _chunks(todo, workers):
+    """The runs in tasks small enough that parts are saved and progress heard often."""
+    size = max(1, len(todo) // (workers * 8))
+    return [todo[i:i + size] for i in range(0, len(todo), size)]
+
+
+def _fly_on_dask(client, plan_path, scenario_yaml, controllers, seed, todo, record):
+    """The runs as tasks on a Dask cluster (the workers read the plan by its absolute path:
+    the same machine or a shared file system); cancelled when interrupted."""
+    from distributed import as_completed
+
+    from supercav_cli import interrupt
+
+    workers = max(1, len(client.scheduler_info().get("workers", {})))
+    with client:
+        futures = {client.submit(fly_runs, str(Path(plan_path).resolve()), scenario_yaml,
+                                 controllers, seed, chunk, pure=False): chunk
+                   for chunk in _chunks(todo, workers)}
+        try:
+            for future in as_completed(list(futures)):
+                for k, result in zip(futures[future], future.result()):
+                    record(k, result)
+        except BaseException:
+            with interrupt.deferred():
+                client.cancel(list(futures))
+            raise
+
+
 def run_study(plan_path, scenario_yaml, controllers, runs, seed=0, workers=1, on_run=None,
-              done=None):
-    """{controller: [RunResult by run]} of runs 0 .. runs-1, on ``workers`` processes.
+              done=None, client=None):
+    """{controller: [RunResult by run]} of runs 0 .. runs-1, on ``workers`` processes, or on
+    the Dask cluster of ``client`` (a connected distributed.Client; sweep.runner.dask_client).
     ``on_run(k, {controller: RunResult})`` hears each finished run (in any order); ``done``:
     the runs finished before ({run: {controller: RunResult}}, a resumed study), not flown
-    again."""
+    again. Run k's world depends only on (seed, k), so where a run is flown changes nothing."""
     from supercav_cli.sweep.runner import new_pool, terminate_pool
 
     done = dict(done or {})
     todo = [k for k in range(runs) if k not in done]
-    if workers <= 1 or len(todo) < 2:
+
+    def record(k, result):
+        done[k] = result
+        if on_run:
+            on_run(k, result)
+
+    if client is not None:
+        _fly_on_dask(client, plan_path, scenario_yaml, controllers, seed, todo, record)
+    elif workers <= 1 or len(todo) < 2:
         for k in todo:
-            done[k] = fly_runs(plan_path, scenario_yaml, controllers, seed, [k])[0]
-            if on_run:
-                on_run(k, done[k])
+            record(k, fly_runs(plan_path, scenario_yaml, controllers, seed, [k])[0])
     else:
-        size = max(1, len(todo) // (workers * 8))  # small tasks: parts and progress often
-        chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
+        chunks = _chunks(todo, workers)
         pool = new_pool(min(workers, len(chunks)))
         try:
             from concurrent.futures import as_completed
@@ -428,9 +463,7 @@ def run_study(plan_path, scenario_yaml, controllers, runs, seed=0, workers=1, on
                                    chunk): chunk for chunk in chunks}
             for future in as_completed(futures):
                 for k, result in zip(futures[future], future.result()):
-                    done[k] = result
-                    if on_run:
-                        on_run(k, result)
+                    record(k, result)
         except BaseException:
             terminate_pool(pool)
             raise

@@ -216,7 +216,7 @@ def _run_pool(pool, tasks, own):
         pool.shutdown(wait=True)
 
 
-def _dask_client(scheduler, timeout):
+def dask_client(scheduler, timeout):
     """A connected Dask client, before anything is written; a one-line ConfigError for an
     address that is malformed or does not answer within ``timeout`` seconds."""
     try:
@@ -296,7 +296,7 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
     plan = {}
     if resume:
         plan = chain_progress(sweep, output, parts_dir)
-    client = _dask_client(scheduler, dask_timeout) if scheduler else None
+    client = dask_client(scheduler, dask_timeout) if scheduler else None
     # --overwrite: the old file stays in place until the first new case replaces it, so an
     # interrupted or failing restart does not destroy it for nothing
     fresh = {"pending": bool(overwrite and not resume and output.exists())}
