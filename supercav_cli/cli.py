@@ -23,13 +23,14 @@ EXIT_CODES = (
     (2, "invalid input (config, option, file)"),
     (3, "no solution (no trim, the solver did not converge, NaN/Inf)"),
     (4, "the output cannot be written (exists, another run writes it, not writable)"),
-    (5, "converged, but the plan does not fly (written as <name>.not-verified.h5)"),
+    (5, "converged, but the plan does not fly (written as <name>.not-verified.h5); verify "
+        "and plot: the stored plan does not fly"),
     (6, "converged and flies, but the final time is held at its bound (final_time.min or "
         ".max): not a minimum-time result (written as usual)"),
     (130, "interrupted by SIGINT (Ctrl-C); 143: terminated by SIGTERM"),
 )
-# --json of the running command: a refused input is printed as JSON too (fail)
-_JSON = {"on": False}
+# --json of the running command and its name: a refused input is printed as JSON too (fail)
+_JSON = {"on": False, "command": None}
 
 def Flag(*names, help):
     """An on/off option: one name (no --no-X form)."""
@@ -59,11 +60,20 @@ def command_line():
     return " ".join(["supercav"] + [shlex.quote(a) for a in sys.argv[1:]])
 
 
+def echo_json(doc, exit_code=0):
+    """The one JSON object of a --json run on stdout. Every command's object starts with the
+    same keys (docs/commands.md, "JSON output"): ``command``, ``exit_code`` (what the
+    process exits with), then ``input`` (the file read, where there is one) and ``output``
+    (the file written: null if none); a refused input adds ``error``."""
+    import json
+
+    typer.echo(json.dumps({"command": _JSON["command"], "exit_code": exit_code, **doc},
+                          indent=2, default=float))
+
+
 def fail(message, code):
     if _JSON["on"]:
-        import json
-
-        typer.echo(json.dumps({"error": str(message), "exit_code": code}))
+        echo_json({"output": None, "error": str(message)}, code)
     typer.echo(f"supercav: error: {message}", err=True)
     raise typer.Exit(code)
 
@@ -94,16 +104,17 @@ def exit_interrupted(exc):
 
 
 @contextmanager
-def handled_errors(json_out=False):
+def handled_errors(json_out=False, command=None):
     """Map the library's exceptions to one-line messages and exit codes (no tracebacks);
-    ``json_out``: the command's --json (a refused input is printed as JSON too)."""
+    ``json_out``: the command's --json (a refused input is printed as JSON too);
+    ``command``: its name, for the JSON object (echo_json)."""
     from supercav_cli.errors import ConfigError, OutputError
     from supercav_cli.api import ManeuverNotConverged
     from supercav_cli.problem.trim import TrimNotFound
     from supercav_cli import interrupt
     from supercav_cli.io.files import release_outputs
 
-    _JSON["on"] = bool(json_out)
+    _JSON["on"], _JSON["command"] = bool(json_out), command
     try:
         yield
     except ConfigError as exc:
@@ -122,7 +133,7 @@ def handled_errors(json_out=False):
         # a signal that a library (CasADi, HDF5) turned into its own error
         exit_interrupted(interrupt.Interrupted(interrupt.pending()))
     finally:
-        _JSON["on"] = False
+        _JSON["on"], _JSON["command"] = False, None
         release_outputs()  # the outputs this command locked (io/files.py)
 
 
@@ -175,7 +186,7 @@ def trim(
                          "resolved config and the trim NLP's size, and exit (nothing solved)."),
 ):
     """Level steady flight at the given speed; prints the trim table and writes HDF5."""
-    with handled_errors(json_out):
+    with handled_errors(json_out, "trim"):
         from supercav_cli import api, results
         from supercav_cli.io.files import check_output
 
@@ -190,16 +201,12 @@ def trim(
         result = api.trim(cfg, model)
         results.write_trim(output, cfg, model, result, command_line(), overwrite)
         if json_out:
-            import json
-
             rows = results.trim_summary(model, result)
-            typer.echo(json.dumps({"output": str(output), "speed_m_s": result.speed,
-                                   "sigma": model.sigma,
-                                   "extra_condition": cfg.trim.extra_condition,
-                                   "trim": [{"name": label, "value": value, "unit": unit}
-                                            for label, value, unit in rows],
-                                   "wall_time_s": time.perf_counter() - start}, indent=2,
-                                  default=float))
+            echo_json({"output": str(output), "speed_m_s": result.speed, "sigma": model.sigma,
+                       "extra_condition": cfg.trim.extra_condition,
+                       "trim": [{"name": label, "value": value, "unit": unit}
+                                for label, value, unit in rows],
+                       "wall_time_s": time.perf_counter() - start})
         elif not quiet:
             typer.echo(f"trim at {result.speed:g} m/s ({cfg.trim.extra_condition}, "
                        f"sigma = {model.sigma:g})")
@@ -336,13 +343,11 @@ def solve_and_write(family, values, options, config, maneuver, speed, output, ov
 
 def print_trim_dry_run(output, cfg, size, json_out):
     """trim --dry-run: the resolved model config and the trim NLP's size."""
-    import json
-
     from supercav_cli.config.loader import dump_config
 
     if json_out:
-        typer.echo(json.dumps({"dry_run": True, "output": str(output), "nlps": [size],
-                               "config": cfg.model_dump(mode="json")}, indent=2))
+        echo_json({"output": str(output), "dry_run": True, "nlps": [size],
+                   "config": cfg.model_dump(mode="json")})
         return
     typer.echo(f"# dry run: trim at {cfg.trim.speed:g} m/s, nothing solved, nothing written "
                f"(the output would be {output})")
@@ -352,21 +357,23 @@ def print_trim_dry_run(output, cfg, size, json_out):
     typer.echo(dump_config(cfg).rstrip())
 
 
-def print_dry_run(output, cfg, mcfg, sizes, json_out):
+def print_dry_run(output, cfg, mcfg, sizes, json_out, head=None, about=None, source=None):
     """--dry-run: the resolved configs, the NLPs' sizes and the output that a run would
-    write; nothing is solved but the trim, nothing written."""
-    import json
-
+    write; nothing is solved but the trim, nothing written. ``head``: lines about the run
+    (a sweep's cases); ``about``: their JSON keys; ``source``: the file read."""
     from supercav_cli.config.loader import dump_config
 
     if json_out:
-        typer.echo(json.dumps({"dry_run": True, "output": str(output),
-                               "nlps": [s.as_dict() for s in sizes],
-                               "config": cfg.model_dump(mode="json"),
-                               "maneuver_config": mcfg.model_dump(mode="json")}, indent=2))
+        echo_json({**({"input": str(source)} if source is not None else {}),
+                   "output": str(output), "dry_run": True, **(about or {}),
+                   "nlps": [s.as_dict() for s in sizes],
+                   "config": cfg.model_dump(mode="json"),
+                   "maneuver_config": mcfg.model_dump(mode="json")})
         return
     typer.echo(f"# dry run: {mcfg.family}, nothing solved but the trim, nothing written "
                f"(the output would be {output})")
+    for line in head or ():
+        typer.echo(f"# {line}")
     for s in sizes:
         typer.echo(f"# {s.role + ' NLP':<22s} {s.transcription}, {s.intervals} intervals: "
                    f"{s.variables} variables, {s.constraints} constraints, "
@@ -378,18 +385,20 @@ def print_dry_run(output, cfg, mcfg, sizes, json_out):
     typer.echo(dump_config(mcfg).rstrip())
 
 
-def finish_run(run, output, cfg, model, overwrite, quiet, json_out, extra=None):
+def finish_run(run, output, cfg, model, overwrite, quiet, json_out, extra=None,
+               source=None):
     """Write a converged run: to ``output`` when its plan flies; otherwise to
-    <name>.not-verified.h5 (flagged verified = false) with exit code 5."""
-    import json
-
+    <name>.not-verified.h5 (flagged verified = false) with exit code 5. ``source``: the file
+    a rerun read (the JSON's ``input``)."""
     from supercav_cli import results
 
     path = output if run.verified else results.not_verified_path(output)
     summary = results.write_maneuver(path, cfg, model, run, command_line(), overwrite, extra)
-    summary["output"] = str(path)
     if json_out:
-        typer.echo(json.dumps(summary, indent=2))
+        code = (EXIT_NOT_VERIFIED if not run.verified else
+                EXIT_AT_BOUND if summary.get("final_time_at_bound") else 0)
+        echo_json({**({"input": str(source)} if source is not None else {}),
+                   "output": str(path), **summary}, code)
     elif not quiet:
         _print_summary(summary, path)
     if not run.verified:
@@ -424,8 +433,6 @@ def _split_only_hint(run):
 def report_not_converged(exc, output, cfg, model, overwrite, json_out):
     """Write the best iterate flagged converged = false next to ``output``; one message line
     with the top three diagnostics; exit 3."""
-    import json
-
     from supercav_cli import results
 
     bad = results.not_converged_path(output)
@@ -433,10 +440,8 @@ def report_not_converged(exc, output, cfg, model, overwrite, json_out):
     lines = list(getattr(exc, "diagnostics", []) or [])[:3]
     why = f" ({'; '.join(lines)})" if lines else ""
     if json_out:
-        summary["diagnostics"] = lines
-        summary["error"] = str(exc)
-        summary["output"] = str(bad)
-        typer.echo(json.dumps(summary, indent=2))
+        echo_json({"output": str(bad), "error": str(exc), **summary, "diagnostics": lines},
+                  EXIT_NO_SOLUTION)
     typer.echo(f"supercav: error: {exc}{why}; best iterate written to {bad} (flagged "
                f"converged = false)", err=True)
     raise typer.Exit(EXIT_NO_SOLUTION)
@@ -541,7 +546,7 @@ def maneuver_command(family):
         annotations[param.name] = annotation
 
     def command(**kwargs):
-        with handled_errors(kwargs["json"]):
+        with handled_errors(kwargs["json"], family.name):
             values = {numbers[k].key: (v, numbers[k].option) for k, v in kwargs.items()
                       if k in numbers and v is not None}
             if kwargs["nodes"] is not None:
@@ -589,9 +594,12 @@ def sweep(
     overwrite: bool = OverwriteOpt,
     quiet: bool = QuietOpt,
     json_out: bool = JsonOpt,
+    dry_run: bool = Flag("--dry-run", help="Check the sweep, its configs, every value and the "
+                         "output; print the cases, the resolved configs and the first case's "
+                         "NLP sizes, and exit (only its trim is solved)."),
 ):
     """Solve a maneuver family (chains of continuation), in parallel or on a Dask cluster."""
-    with handled_errors(json_out):
+    with handled_errors(json_out, "sweep"):
 
         from supercav_cli.config.loader import find_config
         from supercav_cli.sweep import run_sweep
@@ -601,6 +609,9 @@ def sweep(
         from supercav_cli.io.files import check_output
 
         check_output(out, True, result_file=True)  # the sweep checks an existing one itself
+        if dry_run:
+            _sweep_dry_run(file, out, resume or overwrite, json_out)
+            return
 
         from supercav_cli import interrupt
         from supercav_cli.progress import SweepProgress
@@ -616,18 +627,44 @@ def sweep(
                                        command_line(), progress.case,
                                        on_resume=progress.note, dask_timeout=connect_timeout,
                                        on_start=progress.start, on_stage=progress.stage)
-            _report_sweep(rows, out, wall, quiet, json_out)
+            _report_sweep(rows, out, wall, quiet, json_out, source=file)
 
 
-def _report_sweep(rows, out, wall, quiet, json_out, head=None):
-    """The sweep table (or JSON); exit 3 if a case did not converge, 5 if one does not fly."""
-    import json
+def _sweep_dry_run(file, out, may_exist, json_out, resolved=None, source=None):
+    """sweep --dry-run (and rerun --dry-run of a sweep output: ``resolved`` its stored
+    configs, ``source`` the output read)."""
+    from supercav_cli.errors import OutputError
+    from supercav_cli.sweep.runner import dry_run_sweep
 
+    if Path(out).exists() and not may_exist:  # what the run would refuse (sweep/runner.py)
+        raise OutputError(f"{out}: file exists; pass --resume to complete it or --overwrite "
+                          f"to start again")
+    about, cfg, first, sizes = dry_run_sweep(file, resolved)
+    p = about["parameter"]
+    unit = "" if p["unit"] in ("", "1") else f" {p['unit']}"
+    head = [f"{about['family']} over {p['name']} ({p['key']}): {about['cases']} cases in "
+            f"{len(about['chains'])} chains"]
+    head += [f"chain {i}: {', '.join(f'{v:g}' for v in chain)}{unit}"
+             for i, chain in enumerate(about["chains"])]
+    head.append(f"the NLPs and the maneuver config below are the first case's "
+                f"({p['name']} {about['chains'][0][0]:g}{unit})")
+    print_dry_run(out, cfg, first, sizes, json_out, head, about,
+                  source=file if source is None else source)
+
+
+def _report_sweep(rows, out, wall, quiet, json_out, head=None, source=None):
+    """The sweep table (or JSON); exit 3 if a case did not converge, 5 if one does not fly.
+    ``source``: the sweep file (or the rerun's sweep output) read."""
     converged = all(r["converged"] for r in rows.values())
     verified = converged and all(r.get("verified") for r in rows.values())
     if json_out:
-        typer.echo(json.dumps({"output": str(out), "wall_time_s": wall, "converged": converged,
-                               "verified": verified, "cases": rows}, indent=2))
+        from supercav_cli.sweep.store import swept
+
+        echo_json({"input": str(source), "output": str(out), **swept(out),
+                   "wall_time_s": wall, "converged": converged, "verified": verified,
+                   "cases": rows},
+                  EXIT_NO_SOLUTION if not converged else EXIT_NOT_VERIFIED if not verified
+                  else 0)
     elif not quiet:
         if head:
             typer.echo(head)
@@ -662,10 +699,11 @@ def rerun(
     overwrite: bool = OverwriteOpt,
     quiet: bool = QuietOpt,
     json_out: bool = JsonOpt,
+    dry_run: bool = Flag("--dry-run", help="Check the stored configs and the output, print "
+                         "them and the NLPs' sizes, and exit (only the trim is solved)."),
 ):
     """Compute a stored result again from the resolved configs stored in it."""
-    with handled_errors(json_out):
-        import json
+    with handled_errors(json_out, "rerun"):
 
         from supercav_cli import api, results
         from supercav_cli.families import family as family_of
@@ -673,9 +711,9 @@ def rerun(
         out = output if output is not None else \
             str(file.with_name(file.stem + ".rerun.h5"))
         stored = results.load_stored_run(file)
-        if stored.kind == "trim":
-            from supercav_cli.io.files import check_output
+        from supercav_cli.io.files import check_output
 
+        if stored.kind == "trim":
             check_output(out, overwrite, result_file=True)
         elif stored.kind != "sweep":  # a sweep checks an existing output itself (sweep/runner)
             check_outputs(out, overwrite)
@@ -685,16 +723,24 @@ def rerun(
         extra = {"rerun_of": str(file.resolve()), "rerun_of_command_line": stored.command_line,
                  "rerun_of_version": stored.version}
         if stored.kind == "sweep":
-            _rerun_sweep(stored, out, workers, overwrite, quiet, json_out, extra)
+            _rerun_sweep(stored, out, workers, overwrite, quiet, json_out, extra, dry_run)
             return
         cfg = stored.cfg
         model = api.build_model(cfg)
+        if dry_run and stored.kind == "trim":
+            print_trim_dry_run(out, cfg, api.trim_nlp_size(cfg, model), json_out)
+            return
+        if dry_run:
+            print_dry_run(out, cfg, stored.maneuver_config,
+                          api.nlp_sizes(cfg, model, stored.maneuver_config,
+                                        f"{file}[maneuver_config]"), json_out, source=file)
+            return
         if stored.kind == "trim":
             result = api.trim(cfg, model)
             results.write_trim(out, cfg, model, result, command_line(), overwrite, extra)
             if json_out:
-                typer.echo(json.dumps({"kind": "trim", "output": str(out),
-                                       "status": result.status}, indent=2))
+                echo_json({"input": str(file), "output": str(out), "kind": "trim",
+                           "status": result.status})
             elif not quiet:
                 typer.echo(f"trim at {result.speed:g} m/s: {result.status}; wrote {out}")
             return
@@ -708,25 +754,31 @@ def rerun(
                                    _progress(quiet, p.unit, p.name))
         except api.ManeuverNotConverged as exc:
             report_not_converged(exc, out, cfg, model, overwrite, json_out)
-        finish_run(run, out, cfg, model, overwrite, quiet, json_out, extra)
+        finish_run(run, out, cfg, model, overwrite, quiet, json_out, extra, source=file)
 
 
-def _rerun_sweep(stored, out, workers, overwrite, quiet, json_out, extra):
+def _rerun_sweep(stored, out, workers, overwrite, quiet, json_out, extra, dry_run=False):
     """A sweep output again: its sweep text with the stored resolved configs."""
     import tempfile
 
-    from supercav_cli.sweep import run_sweep
-
-    from supercav_cli.sweep import stored_sweep
+    from supercav_cli.progress import SweepProgress
+    from supercav_cli.sweep import run_sweep, stored_sweep
 
     info = stored_sweep(stored.path)
     with tempfile.TemporaryDirectory(prefix="supercav-rerun-") as tmp:
         sweep_file = Path(tmp) / "sweep.yaml"
         sweep_file.write_text(info["sweep"])
-        rows, wall = run_sweep(sweep_file, out, workers, None, False, overwrite, command_line(),
-                               resolved={"config": info["config"], "maneuver": info["maneuver"]},
-                               extra=extra)
-    _report_sweep(rows, out, wall, quiet, json_out, head=f"rerun of {stored.path}: "
+        resolved = {"config": info["config"], "maneuver": info["maneuver"]}
+        if dry_run:
+            _sweep_dry_run(sweep_file, out, overwrite, json_out, resolved, stored.path)
+            return
+        with SweepProgress(quiet) as progress:
+            rows, wall = run_sweep(sweep_file, out, workers, None, False, overwrite,
+                                   command_line(), progress.case,
+                                   resolved=resolved, extra=extra, on_start=progress.start,
+                                   on_stage=progress.stage)
+    _report_sweep(rows, out, wall, quiet, json_out, source=stored.path,
+                  head=f"rerun of {stored.path}: "
                   f"{len(rows)} cases")
 
 
@@ -779,6 +831,8 @@ def report(
                                  "and show them beside the paper's cases (with the shipped "
                                  "sweeps only)."),
     quiet: bool = QuietOpt,
+    dry_run: bool = Flag("--dry-run", help="Check every sweep and the folder, list the sweeps "
+                         "and their cases, and exit (nothing solved or written)."),
 ):
     """Run the paper's sweeps; write figures and report.md checking the paper's claims.
 
@@ -786,6 +840,21 @@ def report(
     physics variants (docs/cavity-physics.md) are shown beside the paper's cases."""
     with handled_errors():
         from supercav_cli.plot.report import run_report
+
+        if dry_run:
+            from supercav_cli.plot.report.running import planned_sweeps
+
+            planned = planned_sweeps(output, sweeps, resume, overwrite, physics, check=True)
+            typer.echo(f"# dry run: nothing solved, nothing written (the report would be "
+                       f"{output / 'report.md'})")
+            for name, path, sweep, _ in planned:
+                n = len(sweep.cases())
+                typer.echo(f"{name}: {sweep.family} over {sweep.parameter}, {n} "
+                           f"case{'s' if n != 1 else ''} in {len(sweep.chains)} "
+                           f"chain{'s' if len(sweep.chains) != 1 else ''} ({path})")
+            total = sum(len(s.cases()) for _, _, s, _ in planned)
+            typer.echo(f"# {len(planned)} sweeps, {total} cases")
+            return
 
         def progress(message):
             if not quiet:
@@ -818,8 +887,7 @@ def verify(
 
     The re-simulation (CVODES) starts from the stored initial state; the maneuver's end
     condition must be met too. Exit code 5 if the plan does not fly."""
-    with handled_errors(json_out):
-        import json
+    with handled_errors(json_out, "verify"):
         import math
 
         from supercav_cli import results
@@ -849,8 +917,10 @@ def verify(
             make_dir(figure_path.parent)
             save_figure(figure_flown([case]), figure_path, "png", overwrite)
         if json_out:
-            typer.echo(json.dumps({"file": str(file), **figures,
-                                   "failures": check.failures()}, indent=2))
+            # the same object as a maneuver's "verification" (results.maneuver_summary)
+            echo_json({"input": str(file), "output": None if figure_path is None else
+                       str(figure_path), **figures, "failures": check.failures()},
+                      0 if check.verified else EXIT_NOT_VERIFIED)
         else:
             t = check.tolerances
             typer.echo(f"{file} flown with its stored controls (CVODES, tol {tol:g}):")
@@ -900,6 +970,27 @@ def fly_summary_lines(plan, runs, scenario_name, wall, summaries):
     return lines
 
 
+def _fly_dry_run(plan, plan_obj, out, sc, sc_path, runs, seed, names, json_out):
+    """fly --dry-run: what would be flown, and in which worlds."""
+    from supercav_cli.config.loader import dump_config
+
+    p = plan_obj.family.primary
+    what = {"family": plan_obj.family.name, p.name: plan_obj.value, "unit": p.unit,
+            "duration_s": plan_obj.t_final}
+    if json_out:
+        echo_json({"input": str(plan), "output": str(out), "dry_run": True, "plan": what,
+                   "scenario_file": str(sc_path), "runs": runs, "seed": seed,
+                   "controllers": names, "scenario": sc.model_dump(mode="json")})
+        return
+    typer.echo(f"# dry run: nothing flown, nothing written (the output would be {out})")
+    typer.echo(f"# {plan}: {plan_obj.family.name} to {p.name} {plan_obj.value:g} {p.unit}, "
+               f"T = {plan_obj.t_final:.4f} s")
+    typer.echo(f"# {runs} run{'s' if runs != 1 else ''} (seed {seed}), each flown by "
+               f"{', '.join(names)}")
+    typer.echo(f"# ---- scenario {sc_path} (resolved) ----")
+    typer.echo(dump_config(sc).rstrip())
+
+
 @app.command()
 def fly(
     plan: Path = typer.Argument(..., help="A maneuver HDF5 file written by supercav (dive, "
@@ -930,14 +1021,16 @@ def fly(
                         "only the others."),
     quiet: bool = QuietOpt,
     json_out: bool = JsonOpt,
+    dry_run: bool = Flag("--dry-run", help="Check the plan, the scenario, the controllers and "
+                         "the output; print the plan and the resolved scenario, and exit "
+                         "(nothing flown; a --scheduler is not contacted)."),
 ):
     """Fly a stored plan many times in a perturbed world, open loop and with a tracker.
 
     Each run draws its truth model, current, start and sensor errors from the scenario; every
     controller flies the same worlds. Success is the maneuver's end condition on the flight
     in the truth model; the summary gives the success rate with its 95 % Wilson interval."""
-    with handled_errors(json_out):
-        import json
+    with handled_errors(json_out, "fly"):
         import time as time_
 
         import yaml
@@ -963,6 +1056,9 @@ def fly(
         out = Path(output) if output is not None else Path("outputs") / f"{Path(plan).stem}-fly.h5"
         plan_obj = load_plan(plan)
         check_output(out, overwrite, result_file=True)
+        if dry_run:
+            _fly_dry_run(plan, plan_obj, out, sc, sc_path, n, seed, names, json_out)
+            return
         client = None
         if scheduler:  # connected before anything is written
             from supercav_cli.sweep.runner import dask_client
@@ -1001,9 +1097,9 @@ def fly(
                           command_line(), overwrite, gains)
         parts.remove()  # the output holds every run now
         if json_out:
-            typer.echo(json.dumps({"output": str(out), "plan": str(plan),
-                                   "scenario": str(sc_path), "runs": n, "seed": seed,
-                                   "wall_time_s": wall, "controllers": summaries}, indent=2))
+            echo_json({"input": str(plan), "output": str(out), "scenario": str(sc_path),
+                       "runs": n, "seed": seed, "wall_time_s": wall,
+                       "controllers": summaries})
         elif not quiet:
             typer.echo("\n".join(fly_summary_lines(plan, n, sc_path.name, wall, summaries)))
             typer.echo(f"wrote {out}")

@@ -94,7 +94,7 @@ class SweepPlan:
 def case_line(done, total, label, row, elapsed, left):
     """'[7/18] heading 60 deg: ok, 4.2 s (T = 1.2345 s, 45 iterations); elapsed 31.0 s, ETA
     48.0 s' (``left``: seconds, None before an estimate exists, 0 when the sweep is done)."""
-    why = "; ".join((row.get("diagnostics") or row.get("verification_failures") or [])[:1])
+    why = "; ".join((row.get("diagnostics") or row.get("failures") or [])[:1])
     timing = f"elapsed {clock(elapsed)}"
     if left is None:
         timing += ", ETA after the first case"

@@ -133,11 +133,9 @@ def maneuver_summary(model, run):
         "wall_time_s": float(run.wall_time),
         "objective": float(sol.nlp.objective),
         "max_constraint_violation": float(sol.max_violation),
-        "verification": run.verification.as_dict(),
+        # the same object as `supercav verify --json` prints (and [] when the plan flies)
+        "verification": {**run.verification.as_dict(), "failures": run.verification.failures()},
     }
-    failures = run.verification.failures()
-    if failures:
-        summary["verification_failures"] = failures
     if run.extra.get("diagnostics"):
         summary["diagnostics"] = list(run.extra["diagnostics"][:3])
     if model.cavitation is not None:
@@ -301,7 +299,7 @@ def load_stored_run(path):
     its command line, which may have moved). ConfigError for anything else."""
     path = Path(path)
     try:
-        with hdf5.open_result(path) as h5:
+        with hdf5.open_h5(path) as h5:
             attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in h5.attrs.items()}
     except (OSError, RuntimeError, KeyError, ValueError) as exc:  # damaged bytes
         raise ConfigError(f"{path}: damaged supercav result file "
@@ -362,7 +360,7 @@ def verify_file(path, tol=1e-9):
 
 
 def _verify_file(path, tol):
-    with hdf5.open_result(path) as h5:
+    with hdf5.open_h5(path) as h5:
         if h5.attrs.get("kind") == "sweep":
             raise ConfigError(f"{path}: a sweep file (allowed: a single maneuver file; each "
                               f"case of a sweep is verified when it is solved, see its "

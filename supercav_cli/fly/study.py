@@ -52,7 +52,7 @@ def load_plan(path):
                           f"e.g. written by supercav dive, turn, track or climb)")
     model = build_model(stored.cfg)
     try:
-        with hdf5.open_result(path) as h5:
+        with hdf5.open_h5(path) as h5:
             trajectory = results.read_trajectory(h5, model)
     except (KeyError, ValueError, OSError, RuntimeError) as exc:
         raise ConfigError(f"{path}: damaged supercav result file "

@@ -253,8 +253,8 @@ def copy_group(src, dst, name):
     return out
 
 
-def open_result(path):
-    """A result file opened for reading; ConfigError (exit 2) when it is missing, a folder,
+def open_h5(path):
+    """A result file opened for reading with h5py; ConfigError (exit 2) when it is missing, a folder,
     not a regular file or not HDF5."""
     path = Path(path)
     if path.is_dir():

@@ -7,12 +7,7 @@ vectors on ``component``, a sweep's ``/summary`` on ``case`` and a fly file's fi
 fly) and hold the resolved configs as YAML text (``config``, ``maneuver_config``).
 """
 
-from pathlib import Path
-
 from supercav_cli.errors import ConfigError
-
-# what /@kind may be besides a family name
-OTHER_KINDS = ("trim", "sweep", "fly")
 
 
 def open_result(path):
@@ -24,26 +19,15 @@ def open_result(path):
     ``tree["case_000/states"]`` those of a sweep's first case, ``tree["summary"]`` a sweep's
     table on ``case``. Raises ConfigError (one line) for a missing file or one that supercav
     did not write."""
-    import h5py
+    from supercav_cli.io.hdf5 import open_h5
 
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"{path}: file not found" if not path.exists() else
-                          f"{path}: not a file")
-    try:
-        with h5py.File(path, "r") as h5:
-            kind = h5.attrs.get("kind")
-    except OSError:
-        raise ConfigError(f"{path}: not an HDF5 file (allowed: a file written by "
-                          f"supercav)") from None
+    with open_h5(path) as h5:  # a missing, unreadable or non-HDF5 file: one line
+        kind = h5.attrs.get("kind")
     if isinstance(kind, bytes):
         kind = kind.decode()
     if not isinstance(kind, str) or not kind:
         raise ConfigError(f"{path}: not a supercav result file (no /@kind attribute)")
-    try:
-        import xarray as xr
-    except ImportError:  # pragma: no cover - xarray is a dependency
-        raise ConfigError("open_result needs xarray and h5netcdf (pip install xarray "
-                          "h5netcdf)") from None
+    import xarray as xr
+
     with xr.open_datatree(path, engine="h5netcdf") as tree:
         return tree.load()

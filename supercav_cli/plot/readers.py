@@ -31,7 +31,7 @@ import yaml
 
 from supercav_cli.errors import ConfigError
 from supercav_cli.families import FAMILIES, parameter_unit
-from supercav_cli.io.hdf5 import open_result
+from supercav_cli.io.hdf5 import open_h5
 from supercav_cli.model.states import STATE
 
 
@@ -200,7 +200,7 @@ def read_result(path):
 
 
 def _read_result(path):
-    with open_result(path) as h5:
+    with open_h5(path) as h5:
         kind = _plain(h5.attrs.get("kind", ""))
         if "supercav_version" not in h5.attrs or not kind:
             raise ConfigError(f"{path}: not a supercav result file (no supercav_version/kind)")

@@ -436,3 +436,21 @@ def chain_progress(sweep, output, parts_dir):
         progress[i] = (done, names[done - 1] if done else None,
                        [n for n, s in zip(names[done:], stored[done:]) if s])
     return progress
+
+
+def dry_run_sweep(sweep_path, resolved=None):
+    """What `supercav sweep --dry-run` shows, nothing solved but a trim: the sweep checked
+    as a run checks it, its cases, the resolved configs and the NLPs of its first case
+    ({"family", "parameter", "chains", "cases"}, cfg, first case's maneuver config, [NlpSize])."""
+    from supercav_cli import api
+
+    sweep, sweep_path = load_sweep(sweep_path)
+    check_sweep(sweep, sweep_path)
+    cfg, model, mcfg, source = _configs(sweep, sweep_path, resolved)
+    swept = sweep.swept()
+    first = api.with_value(mcfg, swept.key, float(sweep.chains[0][0]), source)
+    about = {"family": sweep.family,
+             "parameter": {"name": sweep.parameter, "key": swept.key, "unit": swept.unit},
+             "chains": [[float(v) for v in chain] for chain in sweep.chains],
+             "cases": len(sweep.cases())}
+    return about, cfg, first, api.nlp_sizes(cfg, model, first, source)

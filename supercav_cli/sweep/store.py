@@ -63,8 +63,11 @@ def summary_row(summary, value):
            "max_velocity_error_m_s": v["max_velocity_error"],
            "max_rate_error_rad_s": v["max_rate_error"],
            "intervals": summary.get("mesh", {}).get("intervals", 0)}
-    if summary.get("verification_failures"):
-        row["verification_failures"] = summary["verification_failures"]
+    if summary.get("final_time_at_bound"):
+        row["final_time_at_bound"] = summary["final_time_at_bound"]
+    failures = summary["verification"].get("failures")
+    if failures:
+        row["failures"] = failures
     if summary.get("diagnostics"):  # a failed case: why (top three lines)
         row["diagnostics"] = summary["diagnostics"]
     return row
@@ -200,10 +203,21 @@ def _write_summary(h5, sweep, rows):
                                 and all(rows[n].get("verified") for n in names))
 
 
+def swept(output):
+    """The family and the swept parameter of a sweep output (its root attributes):
+    {"family": ..., "parameter": {"name": ..., "key": ..., "unit": ...}}."""
+    with hdf5.open_h5(output) as h5:
+        a = h5.attrs
+        return {"family": str(a.get("family", "")),
+                "parameter": {"name": str(a.get("parameter", "")),
+                              "key": str(a.get("parameter_key", "")),
+                              "unit": str(a.get("parameter_unit", ""))}}
+
+
 def stored_sweep(output):
     """What `supercav rerun` needs from a sweep output: the sweep file's text and the resolved
     model and maneuver configs (of its first case; the sweep sets each case's value)."""
-    with hdf5.open_result(output) as h5:
+    with hdf5.open_h5(output) as h5:
         cases = sorted(n for n in h5 if n.startswith("case_"))
         if "sweep" not in h5.attrs or "config" not in h5.attrs or not cases:
             raise ConfigError(f"{output}: a sweep output without a stored case; run its sweep "

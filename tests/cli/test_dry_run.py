@@ -10,7 +10,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from helpers.cli import SolveStarted, forbid_solves
+from helpers.cli import SolveStarted, forbid_solves, maneuver_file
 from supercav_cli.cli import app
 
 N_STATES, N_PLANE_STATES, N_CONTROLS = 13, 7, 5  # x z u w q q0 q2; thrust and four fins
@@ -91,7 +91,83 @@ def test_forbid_solves_would_catch_a_trim(tmp_path, monkeypatch):
     assert isinstance(res.exception, SolveStarted)
 
 
-@pytest.mark.parametrize("command", ["dive", "turn", "track", "climb", "trim"])
+@pytest.mark.parametrize("command", ["dive", "turn", "track", "climb", "trim", "sweep",
+                                     "rerun", "fly", "report"])
 def test_every_solving_command_has_dry_run(command):
     res = invoke([command, "--help"])
     assert "--dry-run" in res.stdout
+
+
+def test_sweep_dry_run_lists_the_chains_and_sizes_the_first_case(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.yaml").write_text("family: dive\nparameter: depth\n"
+                                     "settings:\n  grid.intervals: 12\n"
+                                     "chains: [[4.0, 8.0], [6.0]]\n")
+    res = invoke(["sweep", "s.yaml", "--dry-run", "--json"])
+    assert res.exit_code == 0, res.stderr
+    doc = json.loads(res.stdout)
+    assert doc["input"] == "s.yaml" and doc["output"] == "outputs/s.h5"
+    assert doc["chains"] == [[4.0, 8.0], [6.0]] and doc["cases"] == 3
+    assert doc["parameter"] == {"name": "depth", "key": "dive.depth", "unit": "m"}
+    assert doc["maneuver_config"]["dive"]["depth"] == 4.0  # the first case
+    target = doc["nlps"][-1]
+    assert target["variables"] == 12 + (3 * 12 + 1) * N_PLANE_STATES + 13 * N_CONTROLS
+    assert [str(p) for p in files_under(tmp_path)] == ["s.yaml"]
+    res = invoke(["sweep", "s.yaml", "--dry-run"])
+    assert "# chain 0: 4, 8 m" in res.stdout and "# chain 1: 6 m" in res.stdout
+
+
+def test_sweep_dry_run_refuses_a_bad_value_and_a_taken_output(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    forbid_solves(monkeypatch)
+    (tmp_path / "s.yaml").write_text("family: dive\nparameter: depth\nchains: [[4.0, 900.0]]\n")
+    res = invoke(["sweep", "s.yaml", "--dry-run"])
+    assert res.exit_code == 2 and "s.yaml:3" in res.stderr and "200" in res.stderr
+    (tmp_path / "s.yaml").write_text("family: dive\nparameter: depth\nchains: [[4.0]]\n")
+    (tmp_path / "taken.h5").write_bytes(b"a good result")
+    res = invoke(["sweep", "s.yaml", "--dry-run", "-o", "taken.h5"])
+    assert res.exit_code == 4 and "--resume" in res.stderr
+
+
+@pytest.fixture(scope="module")
+def small_plan(tmp_path_factory):
+    d = tmp_path_factory.mktemp("dry")
+    m = maneuver_file(d, "m.yaml", **{"grid.intervals": 6, "continuation.intervals": 10,
+                                      "compiled_code.enabled": False})
+    res = invoke(["dive", "--depth", "3", "-m", str(m), "-o", str(d / "d.h5"), "-q"])
+    assert res.exit_code == 0, res.output
+    return d / "d.h5"
+
+
+def test_rerun_dry_run_prints_the_stored_configs(small_plan, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    res = invoke(["rerun", str(small_plan), "-o", "r.h5", "--dry-run", "--json"])
+    assert res.exit_code == 0, res.stderr
+    doc = json.loads(res.stdout)
+    assert doc["input"] == str(small_plan) and doc["output"] == "r.h5"
+    assert doc["maneuver_config"]["grid"]["intervals"] == 6
+    assert doc["nlps"][-1]["variables"] == 6 + 19 * N_PLANE_STATES + 7 * N_CONTROLS
+    assert files_under(tmp_path) == []
+
+
+def test_fly_dry_run_flies_nothing(small_plan, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    forbid_solves(monkeypatch)  # no flight (an integrator), no NLP
+    res = invoke(["fly", str(small_plan), "-s", "dispersed.yaml", "--runs", "7",
+                  "--controller", "lqr", "--dry-run", "--json"])
+    assert res.exit_code == 0, res.stderr
+    doc = json.loads(res.stdout)
+    assert doc["runs"] == 7 and doc["controllers"] == ["lqr"]
+    assert doc["plan"]["family"] == "dive" and doc["plan"]["depth"] == 3
+    assert doc["scenario"]["parameters"]["fin_force_scale"]["normal"] == 1.0
+    assert files_under(tmp_path) == []
+
+
+def test_report_dry_run_lists_the_sweeps(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    forbid_solves(monkeypatch)
+    res = invoke(["report", "-o", "rep", "--dry-run", "--no-physics"])
+    assert res.exit_code == 0, res.stderr
+    assert "dives: dive over depth, 6 cases in 2 chains" in res.stdout
+    assert "# 5 sweeps" in res.stdout
+    assert files_under(tmp_path) == []

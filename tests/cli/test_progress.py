@@ -73,7 +73,7 @@ def test_sweep_lines_count_cases_and_estimate_the_time_left():
     clock.t += 10.0
     p.case("case_000", row(10.0))
     clock.t += 5.0
-    p.case("case_002", row(30.0, verified=False, verification_failures=["attitude 0.3 deg"]))
+    p.case("case_002", row(30.0, verified=False, failures=["attitude 0.3 deg"]))
     clock.t += 1.0
     p.case("case_001", row(20.0, converged=False, verified=False, solve=61.0, iterations=1,
                            diagnostics=["IPOPT Maximum_Iterations_Exceeded"]))

@@ -43,7 +43,7 @@ def test_converged_plan_that_does_not_fly_exits_5_and_keeps_the_good_file(files)
     summary = json.loads(bad.stdout)
     assert summary["converged"] and not summary["verified"]
     assert summary["output"].endswith("d.not-verified.h5")
-    assert summary["verification_failures"]
+    assert summary["verification"]["failures"]
     with h5py.File(d / "d.not-verified.h5") as h5:
         assert h5.attrs["converged"] and not h5.attrs["verified"]
         assert not h5["verification"].attrs["verified"]

@@ -59,26 +59,39 @@ SWEEP_COST = {"tracking": 22.0, "turns": 20.0, "dive-alpha": 3.7, "dives-fixed-t
               "ventilated-dives": 6.0, "planing-dives": 4.0, "delayed-dives": 12.0}
 
 
-def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False,
-               command_line="", progress=None, physics=True):
-    """Run the sweeps into ``outdir``, write the figures and report.md; returns a dict
-    (report path, claims, wall time, converged)."""
-    from supercav_cli.sweep import load_sweep, read_cases, run_sweep
+def planned_sweeps(outdir, sweeps_dir=None, resume=False, overwrite=False, physics=True,
+                   check=False):
+    """[(name, path, SweepFile, role)] a report into ``outdir`` runs, once the folder is
+    locked (one report run per folder, io/files.py) and found usable; ``check``: every sweep
+    checked as its run would check it (report --dry-run; a run checks each when it starts)."""
+    from supercav_cli.sweep import check_sweep, load_sweep
 
-    say = progress or (lambda m: None)
-    start = time.perf_counter()
-    outdir = Path(outdir)
-    lock_output(outdir)  # one report run per folder (io/files.py), before the folder is read
-    files = sweep_files(sweeps_dir, physics)
+    lock_output(outdir)  # before the folder is read
     sweeps = []
-    for path in files:
+    for path in sweep_files(sweeps_dir, physics):
         sweep, path = load_sweep(path)
+        if check:
+            check_sweep(sweep, path)
         sweeps.append((path.stem, path, sweep, classify(sweep)))
     if outdir.exists() and not outdir.is_dir():
         raise OutputError(f"{outdir}: exists and is not a folder")
     if outdir.exists() and any(outdir.iterdir()) and not (overwrite or resume):
         raise OutputError(f"{outdir}: folder is not empty; pass --overwrite to replace its "
                           f"report, --resume to complete it, or choose another -o")
+    return sweeps
+
+
+def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False,
+               command_line="", progress=None, physics=True):
+    """Run the sweeps into ``outdir``, write the figures and report.md; returns a dict
+    (report path, claims, wall time, converged)."""
+
+    from supercav_cli.sweep import read_cases, run_sweep
+
+    say = progress or (lambda m: None)
+    start = time.perf_counter()
+    outdir = Path(outdir)
+    sweeps = planned_sweeps(outdir, sweeps_dir, resume, overwrite, physics)
     make_dir(outdir)
     figdir = outdir / "figures"
     make_dir(figdir)
