@@ -671,8 +671,10 @@ def _report_sweep(rows, out, wall, quiet, json_out, head=None, source=None):
         from supercav_cli.plot.tables import number, table
 
         cells = [[name, number(r["value"]),
-                  "verified" if r.get("verified") else "NOT VERIFIED" if r["converged"]
-                  else "FAILED", number(r["duration_s"], ".4f"), str(r["iterations_total"]),
+                  ("verified" if r.get("verified") else "NOT VERIFIED" if r["converged"]
+                   else "FAILED") + (f", T at {r['final_time_at_bound']}"
+                                     if r.get("final_time_at_bound") else ""),
+                  number(r["duration_s"], ".4f"), str(r["iterations_total"]),
                   number(r["solve_time_s"], ".2f"), number(r["max_position_error_m"], ".3g"),
                   number(r.get("max_attitude_error_deg", float("nan")), ".3g"),
                   number(r.get("max_rate_error_rad_s", float("nan")), ".3g")]
@@ -1033,9 +1035,7 @@ def fly(
     with handled_errors(json_out, "fly"):
         import time as time_
 
-        import yaml
-
-        from supercav_cli.config.loader import load_scenario
+        from supercav_cli.config.loader import dump_config, load_scenario
         from supercav_cli.config.scenario import CONTROLLERS
         from supercav_cli.errors import ConfigError
         from supercav_cli.fly import store
@@ -1064,7 +1064,7 @@ def fly(
             from supercav_cli.sweep.runner import dask_client
 
             client = dask_client(scheduler, connect_timeout)
-        scenario_yaml = yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False)
+        scenario_yaml = dump_config(sc, width=80)
         parts = store.RunParts(out, {"plan": str(Path(plan).resolve()),
                                      "plan_digest": store.digest(plan),
                                      "scenario": scenario_yaml, "seed": seed,

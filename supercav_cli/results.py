@@ -8,7 +8,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from supercav_cli.config.errors import ConfigError
 from supercav_cli.config.loader import dump_config, maneuver_config_from_yaml, \
@@ -165,8 +164,7 @@ def final_time_at_bound(run):
 
 def maneuver_attrs(run):
     """Attributes that describe one maneuver case (root of a file, or a sweep group)."""
-    return {"maneuver_config": yaml.safe_dump(run.maneuver_config.model_dump(mode="json"),
-                                              sort_keys=False),
+    return {"maneuver_config": dump_config(run.maneuver_config, width=80),
             "final_time_at_bound": final_time_at_bound(run),
             "parameter": run.parameter,
             "parameter_value": run.target,

@@ -731,9 +731,19 @@ def _check_cavity_covers_body(vehicle, environment, from_option, source, lines, 
                       f"not apply (allowed for this vehicle: sigma < {limit:.4g})")
 
 
-def dump_config(config):
+# libyaml's emitter writes the same text as PyYAML's pure-Python one, several times faster
+# (the configs are dumped into every result file)
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+def dump_yaml(data, width=100):
+    """Plain data as YAML text, keys in their order."""
+    return yaml.dump(data, Dumper=_DUMPER, sort_keys=False, width=width)
+
+
+def dump_config(config, width=100):
     """The fully resolved config as YAML text (stored in every output file)."""
-    return yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False, width=100)
+    return dump_yaml(config.model_dump(mode="json"), width)
 
 
 # ----------------------------------------------------------------------------- maneuvers
