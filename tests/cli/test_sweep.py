@@ -168,13 +168,13 @@ def test_sweep_refuses_existing_output_and_bad_parameter(tmp_path):
 
 @pytest.mark.parametrize("parameter,values", [("time_weight", [1.0, 4.0]),
                                               ("alpha", [0.01, 1.0])])
-def test_a_cost_weight_sweeps_on_one_nlp_build(parameter, values):
+def test_a_cost_weight_sweeps_on_one_nlp_build(parameter, values, model_config, model):
     """A number the NLP reads at each solve (the time weight, the paper's alpha) is swept by
     re-solving the same NLPs: one build for the whole chain; more weight on T^2 never
     lengthens T, more weight on the control rates never shortens it."""
     from supercav_cli import api
 
-    cfg, model = api.load_model()
+    cfg = model_config
     mcfg, src = api.load_maneuver("dive", None, {"grid.intervals": (20, "x"),
                                                  "dive.depth": (6.0, "x")})
     runs = api.run_family(cfg, model, mcfg, src, values, parameter=parameter)

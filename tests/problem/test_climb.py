@@ -17,9 +17,8 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def setup():
-    cfg, model = api.load_model()
-    return cfg, model, api.trim(cfg, model)
+def setup(model_config, model, trim85):
+    return model_config, model, trim85
 
 
 def test_climbs_end_trimmed_at_height_and_fly(setup):

@@ -22,11 +22,9 @@ T_MAX = 33000.0
 
 
 @pytest.fixture(scope="module")
-def setup():
-    cfg, model = api.load_model()
-    tr = api.trim(cfg, model)
+def setup(model_config, model, trim85):
     mcfg, src = api.load_maneuver("dive")
-    return cfg, model, tr, mcfg, src
+    return model_config, model, trim85, mcfg, src
 
 
 pytestmark = pytest.mark.slow

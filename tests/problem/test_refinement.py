@@ -11,9 +11,8 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def setup():
-    cfg, model = api.load_model()
-    return cfg, model, api.trim(cfg, model)
+def setup(model_config, model, trim85):
+    return model_config, model, trim85
 
 
 def test_refinement_brings_an_under_resolved_dive_below_tolerance(setup):

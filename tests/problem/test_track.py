@@ -20,11 +20,10 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def intercepts():
-    cfg, model = api.load_model()
-    tr = api.trim(cfg, model)
+def intercepts(model_config, model, trim85):
     mcfg, src = api.load_maneuver("track")
-    return mcfg, model, api.run_family(cfg, model, mcfg, src, ANGLES, trim_result=tr)
+    return mcfg, model, api.run_family(model_config, model, mcfg, src, ANGLES,
+                                       trim_result=trim85)
 
 
 def test_intercepts_converge_inside_the_target_sphere(intercepts):

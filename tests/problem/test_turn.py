@@ -20,12 +20,10 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def turns():
-    cfg, model = api.load_model()
-    tr = api.trim(cfg, model)
+def turns(model_config, model, trim85):
     mcfg, src = api.load_maneuver("turn")
-    runs = api.run_family(cfg, model, mcfg, src, HEADINGS, trim_result=tr)
-    return model, tr, runs
+    runs = api.run_family(model_config, model, mcfg, src, HEADINGS, trim_result=trim85)
+    return model, trim85, runs
 
 
 def outputs(model, run):

@@ -27,9 +27,8 @@ def one_error_line(stderr):
 
 
 @pytest.fixture(scope="module")
-def setup():
-    cfg, model = api.load_model()
-    return cfg, model, api.trim(cfg, model)
+def setup(model_config, model, trim85):
+    return model_config, model, trim85
 
 
 def failed(setup, model=None, **over):
