@@ -432,7 +432,7 @@ class IpoptOptions(Strict):
     # to 100 on every iteration (the fins' force is strongly concave in the position of their
     # delayed section) and crawls (not converged in 2000 iterations); L-BFGS needs no
     # regularization and reaches the optimum's neighbourhood in 300, the exact Hessian then
-    # converges from there (api.FamilySolver)
+    # converges from there (run/strategies.py)
     quasi_newton_first: Count(ge=0, le=100_000) = 300
 
     def ipopt(self):

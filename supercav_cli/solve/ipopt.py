@@ -34,7 +34,7 @@ def ipopt_options(tol=1e-8, max_iter=500, max_wall_time=300.0, max_cpu_time=None
                   nlp_scaling="gradient-based",
                   mu_max=None, extra=None, final=None):
     """IPOPT options; ``final`` (the overrides for solves from a neighbouring solution,
-    config solver.final) is applied by api.FamilySolver, not here."""
+    config solver.final) is applied by run.family_solver.FamilySolver, not here."""
     opts = {
         "ipopt.mu_strategy": mu_strategy,
         # Fixed variables (initial state, held controls, frozen states) as tightly bounded

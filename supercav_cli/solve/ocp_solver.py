@@ -8,7 +8,7 @@ from supercav_cli.solve.ipopt import NlpResult, NlpSolver, ipopt_options
 from supercav_cli.solve.transcription import TranscribedProblem
 
 # IPOPT's limited-memory quasi-Newton Hessian (L-BFGS, positive definite: no inertia
-# correction), for the first part of a delayed-cavity solve (api.FamilySolver)
+# correction), for the first part of a delayed-cavity solve (run/strategies.py)
 QUASI_NEWTON = {"ipopt.hessian_approximation": "limited-memory",
                 "ipopt.limited_memory_max_history": 20}
 # a solve that continues another's iterate with its multipliers: IPOPT starts from them with a

@@ -92,7 +92,7 @@ class TranscribedProblem:
     column of the KKT matrix: measured on the 100-interval Radau turn, 79 ms per iteration with
     one T and 39 ms with the copies (same 21-22 iterations, same optimum). ``memory=False``:
     a problem with a delayed cavity transcribed with its quasi-steady dynamics (the start of
-    the delayed solve, api.FamilySolver)."""
+    the delayed solve, run/strategies.py)."""
 
     def __init__(self, ocp, mesh, scheme="midpoint", controls=None, time_scale=1.0,
                  compiler=None, time_copies=None, eliminate_frozen=None, memory_map=None,

@@ -9,6 +9,7 @@ import pytest
 from supercav_cli import api, results
 from supercav_cli.config.loader import package_config
 from supercav_cli.model.memory import delayed_cavity, trajectory_history
+from supercav_cli.run import strategies
 from supercav_cli.solve.verify import Simulator, flight_check
 
 pytestmark = pytest.mark.slow
@@ -66,7 +67,7 @@ def test_the_stored_delayed_plan_is_re_flown_with_its_memory(dive, tmp_path):
 
 
 def test_a_failed_delayed_solve_is_retried_with_the_margin_relaxed_first(dive, monkeypatch):
-    """api.FamilySolver._margin_in_steps (the delayed 60 deg intercept's route): when the
+    """run.strategies.margin_in_steps (the delayed 60 deg intercept's route): when the
     delayed solve from the quasi-steady optimum fails (forced here: one iteration), the
     problem is solved with the no-contact margin at 0 and then with the file's margin from
     that optimum. It must end at the file's margin, on the optimum the direct solve found
@@ -75,7 +76,7 @@ def test_a_failed_delayed_solve_is_retried_with_the_margin_relaxed_first(dive, m
     cfg, model, tr, mcfg, run = dive
     fam = api.FamilySolver(model, tr, mcfg, "test")
     fam.maneuver.set_parameter(50.0)
-    real_delayed, real_qs = api.FamilySolver._delayed_solve, api.FamilySolver._quasi_steady_first
+    real_delayed, real_qs = strategies.delayed_solve, strategies.quasi_steady_first
     calls, iterations = [], []
 
     def delayed_solve(self, solver, guess, near=False):
@@ -92,8 +93,8 @@ def test_a_failed_delayed_solve_is_retried_with_the_margin_relaxed_first(dive, m
         iterations.append(out[1][0])
         return out
 
-    monkeypatch.setattr(api.FamilySolver, "_delayed_solve", delayed_solve)
-    monkeypatch.setattr(api.FamilySolver, "_quasi_steady_first", quasi_steady_first)
+    monkeypatch.setattr(strategies, "delayed_solve", delayed_solve)
+    monkeypatch.setattr(strategies, "quasi_steady_first", quasi_steady_first)
     fam._stage(final=True)
     _, sol = fam.solve_final(fam.next_mesh, run.step_solution.trajectory)
     margin = mcfg.no_contact.margin
