@@ -10,4 +10,4 @@ Layers (each folder one of them):
 
 __version__ = "0.1.0"
 
-from supercav_cli.io.reader import open_result  # noqa: E402,F401  (a result file as a DataTree)
+from supercav_cli.results.reader import open_result  # noqa: E402,F401  (a file as a DataTree)

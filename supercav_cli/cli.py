@@ -658,7 +658,7 @@ def _report_sweep(rows, out, wall, quiet, json_out, head=None, source=None):
     converged = all(r["converged"] for r in rows.values())
     verified = converged and all(r.get("verified") for r in rows.values())
     if json_out:
-        from supercav_cli.sweep.store import swept
+        from supercav_cli.results.sweep import swept
 
         echo_json({"input": str(source), "output": str(out), **swept(out),
                    "wall_time_s": wall, "converged": converged, "verified": verified,
@@ -909,8 +909,8 @@ def verify(
         figures = check.as_dict()
         if figure_path is not None:
             from supercav_cli.plot.figures import figure_flown
-            from supercav_cli.plot.readers import read_result
             from supercav_cli.plot.render import make_dir, save_figure
+            from supercav_cli.results.plot_data import read_result
 
             case = read_result(file)
             from supercav_cli.model.states import STATE
@@ -1039,8 +1039,10 @@ def fly(
         from supercav_cli.config.scenario import CONTROLLERS
         from supercav_cli.errors import ConfigError
         from supercav_cli.fly import store
+        from supercav_cli.fly.errors import ERROR_NAMES
         from supercav_cli.fly.study import load_plan, run_study, summary
         from supercav_cli.io.files import check_output
+        from supercav_cli.results import fly as fly_file
 
         sc, sc_path = load_scenario(scenario)
         names = list(dict.fromkeys(controller or ("open-loop", "lqr")))
@@ -1093,8 +1095,8 @@ def fly(
             from supercav_cli.fly.study import tracker_gains
 
             gains = tracker_gains(plan_obj, sc)
-        store.write_study(out, plan, plan_obj, scenario_yaml, seed, results, summaries,
-                          command_line(), overwrite, gains)
+        fly_file.write_study(out, plan, plan_obj, scenario_yaml, seed, results, summaries,
+                             command_line(), overwrite, gains, ERROR_NAMES)
         parts.remove()  # the output holds every run now
         if json_out:
             echo_json({"input": str(plan), "output": str(out), "scenario": str(sc_path),

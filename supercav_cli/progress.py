@@ -192,7 +192,7 @@ class SweepProgress(_Output):
         self.line(f"  {text}")
 
     def case(self, name, row):
-        """A case finished (its summary row, sweep/store.py)."""
+        """A case finished (its summary row, results/sweep.py)."""
         if self.plan is None:
             return
         self.solved += 1

@@ -44,19 +44,13 @@ def load_plan(path):
     from supercav_cli import results
     from supercav_cli.config.physics import build_model
     from supercav_cli.errors import ConfigError
-    from supercav_cli.io import hdf5
 
     stored = results.load_stored_run(path)
     if stored.kind in ("trim", "sweep"):
         raise ConfigError(f"{path}: a {stored.kind} file (allowed: a single maneuver file, "
                           f"e.g. written by supercav dive, turn, track or climb)")
     model = build_model(stored.cfg)
-    try:
-        with hdf5.open_h5(path) as h5:
-            trajectory = results.read_trajectory(h5, model)
-    except (KeyError, ValueError, OSError, RuntimeError) as exc:
-        raise ConfigError(f"{path}: damaged supercav result file "
-                          f"({' '.join(str(exc).split())[:200]})") from None
+    trajectory = results.stored_trajectory(path, model)
     if not (np.all(np.isfinite(trajectory.states)) and np.all(np.isfinite(trajectory.controls))):
         raise ConfigError(f"{path}: the stored plan holds NaN or Inf values (nothing to fly)")
     return Plan(trajectory, stored.cfg, stored.maneuver_config, model)

@@ -4,8 +4,8 @@ No pyplot and no global state: every figure is a ``matplotlib.figure.Figure`` wi
 Agg canvas, so the module works without a display and the figures can be inspected (tests
 read the plotted data back with ``Line2D.get_xdata/get_ydata``).
 
-Every function takes a list of maneuver dicts (``readers.read_maneuver_group``), one for a
-single maneuver and several for a family, overlaid. Lines are tagged with a ``gid``:
+Every function takes a list of maneuver dicts (``results.plot_data.read_maneuver_group``), one
+for a single maneuver and several for a family, overlaid. Lines are tagged with a ``gid``:
 ``"<case name>:<quantity>"`` for data, ``"bound:<control>:min|max"`` for actuator bounds,
 ``"critical:alpha_p"`` for the contact angle, ``"target:<case name>"`` for a target path.
 
@@ -608,7 +608,7 @@ MANEUVER_FIGURES = {
 
 
 def figures_for(data):
-    """{figure name: Figure} for a maneuver or a sweep dict (readers.read_result)."""
+    """{figure name: Figure} for a maneuver or a sweep dict (results.plot_data.read_result)."""
     cases = data["cases"] if data["kind"] == "sweep" else [data]
     figs = {name: fn(cases) for name, fn in MANEUVER_FIGURES.items()}
     if data["kind"] == "sweep":

@@ -88,7 +88,7 @@ def plot_file(path, outdir=None, fmt="png", overwrite=False):
     ``flown`` figure shows this flight of the stored controls (the stored one if there is
     none)."""
     from supercav_cli.plot.figures import MANEUVER_FIGURES, figures_for
-    from supercav_cli.plot.readers import read_result
+    from supercav_cli.results.plot_data import read_result
 
     check_format(fmt)
     path = Path(path)

@@ -9,4 +9,4 @@ is stored at once and the output file is always readable (store.py).
 from supercav_cli.sweep.config import SweepFile, check_sweep, load_sweep  # noqa: F401
 from supercav_cli.sweep.runner import (new_pool, run_chain, run_sweep,  # noqa: F401
                                        saved_state, terminate_pool)
-from supercav_cli.sweep.store import read_cases, stored_sweep  # noqa: F401
+from supercav_cli.results.sweep import read_cases, stored_sweep  # noqa: F401

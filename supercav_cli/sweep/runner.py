@@ -1,5 +1,5 @@
 """Running a sweep: its chains, each a continuation in the swept number, on local processes
-or a Dask cluster; the output merged after every finished case (sweep/store.py).
+or a Dask cluster; the output merged after every finished case (results/sweep.py).
 
 Inside a chain each solution seeds the next case. A resumed sweep continues every chain from
 its last stored case, seeded by that case's stored plan (read back from the output), so a
@@ -15,7 +15,7 @@ from pathlib import Path
 from supercav_cli import interrupt
 from supercav_cli.errors import ConfigError, OutputError
 from supercav_cli.progress import SweepPlan, stage_text
-from supercav_cli.sweep import store
+from supercav_cli.results import sweep as store
 from supercav_cli.sweep.config import check_sweep, load_sweep, resolve, settings_overrides
 
 # seconds to wait for a Dask scheduler before the sweep is refused (nothing written)

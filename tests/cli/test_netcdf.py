@@ -1,6 +1,6 @@
-"""The result files follow the netCDF-4 / CF conventions (io/hdf5.py): xarray reads every
-group of a maneuver and of a sweep file on labelled dimensions (no phony dimensions, no
-broken dimension links after a sweep copies its cases), with units."""
+"""The result files follow the netCDF-4 / CF conventions (results/conventions.py): xarray
+reads every group of a maneuver and of a sweep file on labelled dimensions (no phony
+dimensions, no broken dimension links after a sweep copies its cases), with units."""
 
 import warnings
 

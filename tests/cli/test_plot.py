@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 
 from supercav_cli.cli import app
 from supercav_cli.plot import figures as F
-from supercav_cli.plot.readers import read_result
+from supercav_cli.results.plot_data import read_result
 from supercav_cli.plot.render import plot_file, save_figures
 from supercav_cli.plot.report import check_claims
 

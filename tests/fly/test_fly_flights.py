@@ -227,7 +227,7 @@ def test_a_resumed_study_keeps_its_finished_runs(plan_file, tmp_path, monkeypatc
 
 def test_plot_of_a_fly_file_draws_the_runs_the_misses_and_the_commands(plan_file, tmp_path):
     from supercav_cli.plot.fly_figures import fly_figures
-    from supercav_cli.plot.readers import read_result
+    from supercav_cli.results.plot_data import read_result
 
     out = tmp_path / "f.h5"
     res = CliRunner().invoke(app, ["fly", str(plan_file), "-s", "dispersed.yaml", "--runs", "3",

@@ -24,7 +24,7 @@ from supercav_cli import results
 from supercav_cli.cli import app
 from supercav_cli.config.loader import maneuver_config_from_yaml, model_config_from_yaml
 from supercav_cli.config.physics import build_model
-from supercav_cli.plot.readers import read_result
+from supercav_cli.results.plot_data import read_result
 from supercav_cli.solve.verify import fly
 
 # the report behind every test here takes 13 min alone on the 2-core AMD machine, beyond the

@@ -262,7 +262,7 @@ def test_concurrent_writers_leave_one_complete_file(tmp_path):
 
 
 def _hammer(path, value, count):
-    from supercav_cli.io.hdf5 import atomic_h5
+    from supercav_cli.results.conventions import atomic_h5
 
     for _ in range(count):
         with atomic_h5(path, overwrite=True) as h5:
@@ -303,21 +303,22 @@ def test_atomic_writes_race(tmp_path):
 def test_atomic_h5_leaves_nothing_on_any_exception(tmp_path, monkeypatch, anonymous, error):
     """Ctrl-C, SystemExit (e.g. from a signal handler) or any error inside the write: no
     temporary file and no output, with the anonymous (O_TMPFILE) and the named temp file."""
-    from supercav_cli.io import hdf5
+    from supercav_cli.errors import OutputError
+    from supercav_cli.results.conventions import atomic_h5
 
     if not anonymous:
-        monkeypatch.delattr(hdf5.os, "O_TMPFILE", raising=False)
+        monkeypatch.delattr(os, "O_TMPFILE", raising=False)
     with pytest.raises(error):
-        with hdf5.atomic_h5(tmp_path / "x.h5") as h5:
+        with atomic_h5(tmp_path / "x.h5") as h5:
             h5["data"] = np.zeros(10)
             if not anonymous:
                 assert [p.name.endswith(".tmp") for p in tmp_path.iterdir()] == [True]
             raise error()
     assert list(tmp_path.iterdir()) == []
-    with hdf5.atomic_h5(tmp_path / "x.h5") as h5:  # and a normal write still works
+    with atomic_h5(tmp_path / "x.h5") as h5:  # and a normal write still works
         h5.attrs["converged"] = True
-    with pytest.raises(hdf5.OutputError):
-        with hdf5.atomic_h5(tmp_path / "x.h5") as h5:
+    with pytest.raises(OutputError):
+        with atomic_h5(tmp_path / "x.h5") as h5:
             h5.attrs["converged"] = False
     assert [p.name for p in tmp_path.iterdir()] == ["x.h5"]
     with h5py.File(tmp_path / "x.h5") as h5:
@@ -325,7 +326,7 @@ def test_atomic_h5_leaves_nothing_on_any_exception(tmp_path, monkeypatch, anonym
 
 
 def test_stale_named_temp_of_a_dead_writer_is_removed(tmp_path):
-    from supercav_cli.io import hdf5
+    from supercav_cli.results.conventions import atomic_h5
 
     proc = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
                           capture_output=True, text=True)
@@ -334,6 +335,6 @@ def test_stale_named_temp_of_a_dead_writer_is_removed(tmp_path):
     stale.write_bytes(b"half a file")
     mine = tmp_path / f".y.h5.{os.getpid()}.0123abcd.tmp"  # a live writer's: kept
     mine.write_bytes(b"")
-    with hdf5.atomic_h5(tmp_path / "x.h5") as h5:
+    with atomic_h5(tmp_path / "x.h5") as h5:
         h5.attrs["converged"] = True
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["x.h5", mine.name])

@@ -15,10 +15,13 @@ from supercav_cli.families import FAMILIES
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_layers_contract_is_kept():
+def test_import_contracts_are_kept():
+    contracts = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"][
+        "contracts"]
     exe = Path(sys.executable).parent / "lint-imports"
     res = subprocess.run([str(exe)], cwd=ROOT, capture_output=True, text=True, timeout=120)
-    assert res.returncode == 0 and "1 kept, 0 broken" in res.stdout, res.stdout + res.stderr
+    assert res.returncode == 0 and f"{len(contracts)} kept, 0 broken" in res.stdout, \
+        res.stdout + res.stderr
 
 
 def test_every_package_is_installed():

@@ -7,7 +7,7 @@ import numpy as np
 from supercav_cli import __version__
 from supercav_cli.families import FAMILIES
 from supercav_cli.plot import figures as F
-from supercav_cli.plot.readers import read_result
+from supercav_cli.results.plot_data import read_result
 from supercav_cli.plot.render import save_figures
 from supercav_cli.plot.report.claims import (AGREES, COMPARISON, DIFFERS, NOT_RUN, _case_summary,
                                              _sorted, alpha_ratio, max_h_p_mm, role_title)

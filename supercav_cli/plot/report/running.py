@@ -8,7 +8,7 @@ from pathlib import Path
 from supercav_cli.errors import ConfigError, OutputError
 from supercav_cli.io.files import lock_output, write_text
 from supercav_cli.plot import figures as F
-from supercav_cli.plot.readers import read_result
+from supercav_cli.results.plot_data import read_result
 from supercav_cli.plot.render import make_dir, save_figures
 from supercav_cli.plot.report.claims import COMPARISON, check_claims, trim_controls
 from supercav_cli.plot.report.rendering import (_up_to_date, draw_family, family_figure_names,
@@ -186,8 +186,7 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
             {"durations": fig}, figdir, COMPARISON, "png", overwrite=True)]
     trims = {}
     if "dives" in fam:
-        with __import__("h5py").File(fam["dives"]["file"], "r") as h5:
-            trims["dives"] = trim_controls(h5.attrs["config"])
+        trims["dives"] = trim_controls(fam["dives"]["config"])
     claims = check_claims(fam, trims)
     wall = time.perf_counter() - start
     text = render_markdown(sweeps, data, fam, runs, figures, claims, wall, command_line,

@@ -1,6 +1,7 @@
-"""Result files of trims and maneuvers: summaries, writing, reading them back, flying a stored
-plan again (`supercav verify`), and what a file needs to be computed again (`supercav rerun`).
-The layout is docs/hdf5.md; the HDF5 conventions are io/hdf5.py's.
+"""Trim and maneuver files: summaries, writing, reading them back, flying a stored plan again
+(`supercav verify`), and what a file needs to be computed again (`supercav rerun`). A trim
+file has a maneuver file's layout on one point. The layout is docs/hdf5.md; the netCDF-4 /
+CF conventions are conventions.py's.
 """
 
 import math
@@ -15,12 +16,12 @@ from supercav_cli.config.loader import dump_config, maneuver_config_from_yaml, \
 from supercav_cli.config.physics import build_model, flight_path_check
 from supercav_cli.families import FAMILIES
 from supercav_cli.families import family as family_of
-from supercav_cli.io import hdf5
 from supercav_cli.model.memory import delayed_cavity, memory_inputs, trajectory_history
 from supercav_cli.model.states import STATE
 from supercav_cli.model.vehicle import trajectory_outputs
 from supercav_cli.problem.acceptance import Tolerances
 from supercav_cli.problem.trajectory import Trajectory
+from supercav_cli.results import conventions
 from supercav_cli.solve.refine import ROW_COLUMNS, ROW_UNITS
 from supercav_cli.solve.verify import Simulator, flight_check
 
@@ -29,7 +30,8 @@ from supercav_cli.solve.verify import Simulator, flight_check
 CONTINUATION_TIME = "continuation_time"
 FLIGHT_METHOD = ("CVODES (BDF, adaptive) from the initial state with the controls as stored "
                  "(controls@layout), compared at every point of time")
-# with the delayed cavity the plan is flown as a delay-differential equation (solve/flight_memory.py)
+# with the delayed cavity the plan is flown as a delay-differential equation
+# (solve/flight_memory.py)
 DELAYED_FLIGHT_METHOD = ("RK4 (0.5 ms steps, halved when the flight turns non-finite) of the "
                          "delay-differential equation, the past from the flight itself and the "
                          "trimmed straight flight before t = 0, with the controls as stored "
@@ -75,17 +77,17 @@ def trim_summary(model, result):
 
 def write_trim(path, cfg, model, result, command_line, overwrite=False, extra=None):
     der = trajectory_outputs(model, result.state[None, :], result.controls[None, :])
-    with hdf5.atomic_h5(path, overwrite) as h5:
-        hdf5.write_root_attrs(h5, "trim", command_line, dump_config(cfg), result.status,
-                              result.success, extra)
-        hdf5.write_trajectory(h5, model, np.zeros(1), result.state[None, :],
-                              result.controls[None, :], der)
+    with conventions.atomic_h5(path, overwrite) as h5:
+        conventions.write_root_attrs(h5, "trim", command_line, dump_config(cfg), result.status,
+                                     result.success, extra)
+        conventions.write_trajectory(h5, model, np.zeros(1), result.state[None, :],
+                                     result.controls[None, :], der)
         g = h5.create_group("solver")
-        hdf5.write_attrs(g, {"status": result.status, "iterations": result.iterations,
-                             "wall_time": result.wall_time,
-                             "extra_condition": cfg.trim.extra_condition,
-                             "residual_force": result.residual_force,
-                             "residual_moment": result.residual_moment})
+        conventions.write_attrs(g, {"status": result.status, "iterations": result.iterations,
+                                    "wall_time": result.wall_time,
+                                    "extra_condition": cfg.trim.extra_condition,
+                                    "residual_force": result.residual_force,
+                                    "residual_moment": result.residual_moment})
 
 
 def maneuver_summary(model, run):
@@ -196,44 +198,44 @@ def write_maneuver_group(h5, model, run, der):
     sol = run.solution
     extra = family_of(run.family).extra_outputs(run.maneuver_config, run.value, sol.time)
     layout = run.solver.problem.control_layout
-    hdf5.write_trajectory(h5, model, sol.time, sol.states, sol.controls, der, extra,
-                          control_time=sol.control_time, layout=layout.describe())
+    conventions.write_trajectory(h5, model, sol.time, sol.states, sol.controls, der, extra,
+                                 control_time=sol.control_time, layout=layout.describe())
     h5["forces"].attrs["controls"] = "computed with the control that acts at each point"
     g = h5.create_group("solver")
     mcfg = run.maneuver_config
-    hdf5.write_attrs(g, {"status": sol.status, "converged": run.converged,
-                         "iterations": sol.nlp.iterations,
-                         "objective": sol.nlp.objective, "final_time": sol.t_final,
-                         "wall_time": sol.nlp.wall_time, "build_time": run.build_time,
-                         "total_wall_time": run.wall_time,
-                         "max_constraint_violation": sol.max_violation,
-                         "worst_constraint_group": sol.worst_group,
-                         "cost_time_squared": sol.cost_time,
-                         "cost_rate_integral": sol.cost_rates,
-                         "transcription": sol.scheme,
-                         "transcription_label": run.transcription_label
-                         or mcfg.transcription.label(),
-                         "control_layout": layout.name,
-                         "intervals": int(sol.mesh.n),
-                         "points": int(len(sol.time))})
+    conventions.write_attrs(g, {"status": sol.status, "converged": run.converged,
+                                "iterations": sol.nlp.iterations,
+                                "objective": sol.nlp.objective, "final_time": sol.t_final,
+                                "wall_time": sol.nlp.wall_time, "build_time": run.build_time,
+                                "total_wall_time": run.wall_time,
+                                "max_constraint_violation": sol.max_violation,
+                                "worst_constraint_group": sol.worst_group,
+                                "cost_time_squared": sol.cost_time,
+                                "cost_rate_integral": sol.cost_rates,
+                                "transcription": sol.scheme,
+                                "transcription_label": run.transcription_label
+                                or mcfg.transcription.label(),
+                                "control_layout": layout.name,
+                                "intervals": int(sol.mesh.n),
+                                "points": int(len(sol.time))})
     if run.extra.get("diagnostics"):
         g.attrs["diagnostics"] = "\n".join(run.extra["diagnostics"])
     stages = [(s.value, s.success, s.iterations, s.wall_time, s.t_final)
               for s in run.stages if not s.note]
     name, unit = run.stage_parameter or (run.parameter, run.unit)
-    ds = hdf5.write_table(g, "continuation", stages,
-                          (name, "converged", "iterations", "wall_time", "final_time"),
-                          (unit or "1", "1", "1", "s", "s"), f"continuation steps in {name}")
+    ds = conventions.write_table(g, "continuation", stages,
+                                 (name, "converged", "iterations", "wall_time", "final_time"),
+                                 (unit or "1", "1", "1", "s", "s"), f"continuation steps in {name}")
     cont = mcfg.continuation
     ds.attrs["transcription"] = (cont.transcription or mcfg.transcription).label()
-    hdf5.write_mesh(g, sol.mesh)
+    conventions.write_mesh(g, sol.mesh)
     if run.refinement:
-        hdf5.write_table(g, "refinement", [r.row() for r in run.refinement], ROW_COLUMNS,
-                         ROW_UNITS, "meshes solved until the plan flies")
+        conventions.write_table(g, "refinement", [r.row() for r in run.refinement],
+                                ROW_COLUMNS, ROW_UNITS, "meshes solved until the plan flies")
     g = h5.create_group("verification")
-    hdf5.write_attrs(g, flight_attrs(run.verification))
+    conventions.write_attrs(g, flight_attrs(run.verification))
     g.attrs["method"] = flight_method(model)
-    hdf5.write_trajectory_states(g, model, run.verification.states, sol.time)
+    conventions.write_states(g, model, run.verification.states, sol.time)
     if run.step_solution is not None:
         write_continuation_solution(h5, model, run)
 
@@ -244,27 +246,26 @@ def write_continuation_solution(h5, model, run):
     sol, check = run.step_solution, run.step_check
     cont = run.maneuver_config.continuation
     g = h5.create_group("continuation_solution")
-    hdf5.write_attrs(g, {"transcription": sol.scheme,
-                         "transcription_label": cont.transcription.label()
-                         if cont.transcription else run.maneuver_config.transcription.label(),
-                         "intervals": int(sol.mesh.n), "final_time": sol.t_final,
-                         "objective": sol.nlp.objective, "status": sol.status,
-                         "iterations": sol.nlp.iterations})
+    label = (cont.transcription or run.maneuver_config.transcription).label()
+    conventions.write_attrs(g, {"transcription": sol.scheme, "transcription_label": label,
+                                "intervals": int(sol.mesh.n), "final_time": sol.t_final,
+                                "objective": sol.nlp.objective, "status": sol.status,
+                                "iterations": sol.nlp.iterations})
     layout = run.step_solver.problem.control_layout
-    hdf5.write_plan(g, model, sol.time, sol.states, sol.controls, sol.control_time,
-                    layout.describe(), dim=CONTINUATION_TIME)
+    conventions.write_plan(g, model, sol.time, sol.states, sol.controls, sol.control_time,
+                           layout.describe(), dim=CONTINUATION_TIME)
     v = g.create_group("verification")
-    hdf5.write_attrs(v, flight_attrs(check))
+    conventions.write_attrs(v, flight_attrs(check))
     v.attrs["method"] = flight_method(model)
-    hdf5.write_trajectory_states(v, model, check.states, sol.time, dim=CONTINUATION_TIME)
+    conventions.write_states(v, model, check.states, sol.time, dim=CONTINUATION_TIME)
 
 
 def write_maneuver(path, cfg, model, run, command_line, overwrite=False, extra=None):
     summary, der = maneuver_summary(model, run)
-    with hdf5.atomic_h5(path, overwrite) as h5:
-        hdf5.write_root_attrs(h5, run.family, command_line, dump_config(cfg),
-                              run.solution.status, run.converged,
-                              {**maneuver_attrs(run), **(extra or {})})
+    with conventions.atomic_h5(path, overwrite) as h5:
+        conventions.write_root_attrs(h5, run.family, command_line, dump_config(cfg),
+                                     run.solution.status, run.converged,
+                                     {**maneuver_attrs(run), **(extra or {})})
         write_maneuver_group(h5, model, run, der)
     return summary
 
@@ -287,7 +288,7 @@ class StoredRun:
     path: Path
     kind: str
     cfg: object
-    maneuver_config: object  # None for a trim; for a sweep the dict of sweep.stored_sweep
+    maneuver_config: object  # None for a trim and a sweep (see sweep.stored_sweep)
     command_line: str
     version: str
 
@@ -297,7 +298,7 @@ def load_stored_run(path):
     its command line, which may have moved). ConfigError for anything else."""
     path = Path(path)
     try:
-        with hdf5.open_h5(path) as h5:
+        with conventions.open_h5(path) as h5:
             attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in h5.attrs.items()}
     except (OSError, RuntimeError, KeyError, ValueError) as exc:  # damaged bytes
         raise ConfigError(f"{path}: damaged supercav result file "
@@ -305,7 +306,7 @@ def load_stored_run(path):
     kind = str(attrs.get("kind", ""))
     if "config" not in attrs or kind not in ("trim", "sweep", *FAMILIES):
         raise ConfigError(f"{path}: not a supercav result file (no kind or config)")
-    if kind == "sweep":  # the sweep package reads it (sweep.store.stored_sweep)
+    if kind == "sweep":  # its cases: results.sweep.stored_sweep
         cfg = model_config_from_yaml(attrs["config"], f"{path}[config]")
         return StoredRun(path, kind, cfg, None, str(attrs.get("command_line", "")),
                          str(attrs.get("supercav_version", "")))
@@ -344,6 +345,17 @@ def read_trajectory(h5, model):
     return Trajectory(t_final, time_ / t_final, states, layout, control_s, controls, nodes)
 
 
+def stored_trajectory(path, model):
+    """The plan stored in the maneuver file ``path`` as a Trajectory of ``model``; ConfigError
+    for a damaged file (what `supercav fly` flies)."""
+    try:
+        with conventions.open_h5(path) as h5:
+            return read_trajectory(h5, model)
+    except (KeyError, ValueError, OSError, RuntimeError) as exc:
+        raise ConfigError(f"{path}: damaged supercav result file "
+                          f"({' '.join(str(exc).split())[:200]})") from None
+
+
 def verify_file(path, tol=1e-9):
     """Fly a stored maneuver with its stored controls and config; returns the FlightCheck
     against the stored maneuver's tolerances and end condition. A damaged file (missing
@@ -358,7 +370,7 @@ def verify_file(path, tol=1e-9):
 
 
 def _verify_file(path, tol):
-    with hdf5.open_h5(path) as h5:
+    with conventions.open_h5(path) as h5:
         if h5.attrs.get("kind") == "sweep":
             raise ConfigError(f"{path}: a sweep file (allowed: a single maneuver file; each "
                               f"case of a sweep is verified when it is solved, see its "

@@ -1,4 +1,4 @@
-"""HDF5 result files: the conventions every command writes them with (layout: docs/hdf5.md).
+"""The netCDF-4 / CF conventions every result file is written with (layout: docs/hdf5.md).
 
 The files follow the netCDF-4 / CF conventions in plain h5py, so that other tools read them:
 every group with per-point data holds its own ``time`` dimension scale (the state points;
@@ -8,7 +8,8 @@ every dataset has ``units`` and ``long_name``. With xarray,
 ``xr.open_dataset(f, engine="h5netcdf", group="states")`` gives the states on their ``time``
 coordinate and ``xr.open_datatree(f, engine="h5netcdf")`` the whole file.
 
-Files are written through io/files.py (atomic, umask, never replacing a good file).
+Files are written through io/files.py (atomic, umask, never replacing a good file) and read
+through ``open_h5`` (a missing or foreign file is one line, exit code 2).
 """
 
 import datetime
@@ -23,11 +24,10 @@ import h5py
 import numpy as np
 
 from supercav_cli import __version__
-from supercav_cli.errors import ConfigError, OutputError  # noqa: F401  (re-exported)
-from supercav_cli.io.files import atomic_output, check_output
+from supercav_cli.errors import ConfigError
+from supercav_cli.io.files import atomic_output
 from supercav_cli.model.states import OUTPUTS, STATE, control_unit
 
-check_writable = check_output  # the name the commands use
 COMPONENTS = ("b1", "b2", "b3")
 
 
@@ -39,7 +39,9 @@ def atomic_h5(path, overwrite=False):
             yield h5
 
 
-def _dataset(group, name, data, units, long_name=None, dims=("time",)):
+def write_dataset(group, name, data, units, long_name=None, dims=("time",)):
+    """A float dataset with its ``units`` and ``long_name``, attached to the scales ``dims``
+    of ``group`` that exist (one per axis, in order)."""
     ds = group.create_dataset(name, data=np.asarray(data, float))
     ds.attrs["units"] = units
     if long_name:
@@ -76,7 +78,7 @@ def write_states(group, model, states, time, dim="time"):
     time_scale(g, time, name=dim)
     for i, name in enumerate(model.state_names):
         q = STATE.quantities[i]
-        _dataset(g, name, states[:, i], q.unit, q.description, dims=(dim,))
+        write_dataset(g, name, states[:, i], q.unit, q.description, dims=(dim,))
     return g
 
 
@@ -96,7 +98,7 @@ def write_plan(h5, model, time, states, controls, control_time=None, layout=None
     time_scale(g, time if control_time is None else control_time, name="control_time",
                long_name="time from which each control value acts")
     for i, name in enumerate(model.control_names):
-        _dataset(g, name, controls[:, i], control_unit(name), CONTROL_MEANING.get(
+        write_dataset(g, name, controls[:, i], control_unit(name), CONTROL_MEANING.get(
             name, f"{name} angle"), dims=("control_time",))
 
 
@@ -111,15 +113,15 @@ def write_trajectory(h5, model, time, states, controls, derived, extra_outputs=N
         g.attrs["frame"] = "body components" + ("" if kind == "forces" else ", about the CG")
         for name, arr in derived[kind].items():
             what = "force" if kind == "forces" else "moment about the CG"
-            _dataset(g, name, arr, units, f"{name} {what}, body components",
+            write_dataset(g, name, arr, units, f"{name} {what}, body components",
                      dims=("time", "component"))
     g = h5.create_group("outputs")
     time_scale(g, time)
     for name, arr in derived["outputs"].items():
         unit, long_name = OUTPUTS.get(name, ("1", name.replace("_", " ")))
-        _dataset(g, name, arr, unit, long_name)
+        write_dataset(g, name, arr, unit, long_name)
     for name, (arr, units) in (extra_outputs or {}).items():
-        _dataset(g, name, arr, units, name.replace("_", " "))
+        write_dataset(g, name, arr, units, name.replace("_", " "))
 
 
 def write_mesh(group, mesh):
@@ -159,10 +161,6 @@ def write_table(group, name, rows, columns, units, long_name):
     return ds
 
 
-def write_trajectory_states(group, model, states, time, dim="time"):
-    write_states(group, model, states, time, dim)
-
-
 def ipopt_version():
     """IPOPT's version, from the library CasADi ships (libipopt.so.X.Y.Z)."""
     import casadi
@@ -194,6 +192,8 @@ def provenance():
 
 
 def write_root_attrs(h5, kind, command_line, config_yaml, status, converged, extra=None):
+    """The root attributes every file has: provenance, ``kind``, the command line, the model
+    config (YAML), the solver status and ``converged``; ``extra`` after them."""
     h5.attrs.update(provenance())
     h5.attrs["kind"] = kind
     h5.attrs["command_line"] = command_line
@@ -206,6 +206,7 @@ def write_root_attrs(h5, kind, command_line, config_yaml, status, converged, ext
 
 
 def write_attrs(group, values):
+    """Every item of ``values`` as an attribute of ``group``, in order."""
     for key, value in values.items():
         group.attrs[key] = value
 
@@ -254,8 +255,8 @@ def copy_group(src, dst, name):
 
 
 def open_h5(path):
-    """A result file opened for reading with h5py; ConfigError (exit 2) when it is missing, a folder,
-    not a regular file or not HDF5."""
+    """A result file opened for reading with h5py; ConfigError (exit 2) when it is missing, a
+    folder, not a regular file or not HDF5."""
     path = Path(path)
     if path.is_dir():
         raise ConfigError(f"{path}: is a folder, expected a supercav HDF5 file")

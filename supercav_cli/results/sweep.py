@@ -1,10 +1,12 @@
-"""A sweep's output file: the part file of each finished case, merged into one output.
+"""Sweep files (a sweep's output): the part file of each finished case, merged into one output.
 
 Every finished case is written by the process that solved it to a part file (atomic) in
 ``<output>.parts/``; the main process merges the parts into the output, published atomically
 after each new case (the new case appended to a copy) and rewritten once at the end, with a
 labelled ``/summary`` table (one dataset per column on the ``case`` dimension). A sweep killed
 at any moment leaves a readable output with the cases merged so far (layout: docs/hdf5.md).
+``sweep`` arguments are the sweep file being run (sweep/config.SweepFile: its family,
+parameter, ``swept()`` and ``cases()``); sweep/runner.py runs it.
 """
 
 import json
@@ -14,10 +16,10 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from supercav_cli import results
 from supercav_cli.config.loader import dump_config
 from supercav_cli.errors import ConfigError
-from supercav_cli.io import hdf5
+from supercav_cli.io.files import atomic_output
+from supercav_cli.results import conventions, maneuver
 
 # (summary-row key, units, long name) of the /summary columns
 COLUMNS = (
@@ -41,14 +43,14 @@ def part_path(parts_dir, name):
 
 def write_part(parts_dir, name, value, cfg, model, run):
     """One solved case as a part file (attributes of the case group plus the model config)."""
-    summary, der = results.maneuver_summary(model, run)
-    with hdf5.atomic_h5(part_path(parts_dir, name), overwrite=True) as h5:
-        hdf5.write_attrs(h5, results.maneuver_attrs(run))
+    summary, der = maneuver.maneuver_summary(model, run)
+    with conventions.atomic_h5(part_path(parts_dir, name), overwrite=True) as h5:
+        conventions.write_attrs(h5, maneuver.maneuver_attrs(run))
         h5.attrs["converged"] = bool(run.converged)
         h5.attrs["sweep_value"] = value
         h5.attrs["summary"] = json.dumps(summary)
         h5.attrs["config"] = dump_config(cfg)
-        results.write_maneuver_group(h5, model, run, der)
+        maneuver.write_maneuver_group(h5, model, run, der)
     return name
 
 
@@ -94,7 +96,7 @@ def read_solution(output, name, model):
 
     try:
         with h5py.File(output, "r") as h5:
-            return SimpleNamespace(trajectory=results.read_trajectory(h5[name], model))
+            return SimpleNamespace(trajectory=maneuver.read_trajectory(h5[name], model))
     except (OSError, KeyError, ValueError):
         return None
 
@@ -114,7 +116,7 @@ def merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=False, 
     old = output if output.exists() and not ignore_old else None
     in_place = old is not None and append  # the old cases stay where the byte copy has them
     rows = {}
-    with hdf5.atomic_output(output, overwrite=True) as fobj:
+    with atomic_output(output, overwrite=True) as fobj:
         if in_place:
             with open(old, "rb") as src:
                 shutil.copyfileobj(src, fobj)
@@ -122,7 +124,7 @@ def merge(output, sweep, sweep_path, parts_dir, command_line, ignore_old=False, 
         with h5py.File(fobj, "r+" if in_place else "w") as h5:
             if in_place:
                 _keep_cases(h5, parts, rows)
-            h5.attrs.update(hdf5.provenance())
+            h5.attrs.update(conventions.provenance())
             h5.attrs["kind"] = "sweep"
             h5.attrs["family"] = sweep.family
             h5.attrs["parameter"] = sweep.parameter
@@ -160,7 +162,7 @@ def _copy_cases(old, h5, parts, rows):
     with h5py.File(old, "r") as src:
         for name in src:
             if name.startswith("case_") and name not in parts:
-                hdf5.copy_group(src[name], h5, name)
+                conventions.copy_group(src[name], h5, name)
                 rows[name] = json.loads(src[name].attrs["summary_row"])
         if "config" in src.attrs:
             h5.attrs["config"] = src.attrs["config"]
@@ -169,7 +171,7 @@ def _copy_cases(old, h5, parts, rows):
 def _add_part(h5, name, path):
     """A part file as the case group ``name``; its summary row."""
     with h5py.File(path, "r") as src:
-        g = hdf5.copy_group(src["/"], h5, name)
+        g = conventions.copy_group(src["/"], h5, name)
         for key in list(g.attrs):  # the part's own attributes are written below
             del g.attrs[key]
         for key, value in src.attrs.items():
@@ -188,7 +190,7 @@ def _write_summary(h5, sweep, rows):
     table = h5.create_group("summary")
     table.attrs["long_name"] = "one row per solved case, in the sweep file's order"
     unit = sweep.swept().unit or "1"
-    hdf5.write_columns(table, names, {
+    conventions.write_columns(table, names, {
         key: (np.array([rows[n][key] for n in names],
                        bool if key in ("converged", "verified") else
                        np.int64 if key in ("iterations_total", "intervals") else float),
@@ -206,7 +208,7 @@ def _write_summary(h5, sweep, rows):
 def swept(output):
     """The family and the swept parameter of a sweep output (its root attributes):
     {"family": ..., "parameter": {"name": ..., "key": ..., "unit": ...}}."""
-    with hdf5.open_h5(output) as h5:
+    with conventions.open_h5(output) as h5:
         a = h5.attrs
         return {"family": str(a.get("family", "")),
                 "parameter": {"name": str(a.get("parameter", "")),
@@ -217,7 +219,7 @@ def swept(output):
 def stored_sweep(output):
     """What `supercav rerun` needs from a sweep output: the sweep file's text and the resolved
     model and maneuver configs (of its first case; the sweep sets each case's value)."""
-    with hdf5.open_h5(output) as h5:
+    with conventions.open_h5(output) as h5:
         cases = sorted(n for n in h5 if n.startswith("case_"))
         if "sweep" not in h5.attrs or "config" not in h5.attrs or not cases:
             raise ConfigError(f"{output}: a sweep output without a stored case; run its sweep "

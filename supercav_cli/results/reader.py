@@ -1,6 +1,6 @@
 """Reading a result file in Python: ``open_result(path)`` gives an xarray DataTree.
 
-The files follow the netCDF-4 / CF conventions (io/hdf5.py), so xarray reads them through
+The files follow the netCDF-4 / CF conventions (conventions.py), so xarray reads them through
 h5netcdf on their own coordinates: the states on ``time``, the controls on ``control_time``,
 vectors on ``component``, a sweep's ``/summary`` on ``case`` and a fly file's figures on
 ``run``. The root attributes say what the file is (``kind``: trim, a family name, sweep or
@@ -19,7 +19,7 @@ def open_result(path):
     ``tree["case_000/states"]`` those of a sweep's first case, ``tree["summary"]`` a sweep's
     table on ``case``. Raises ConfigError (one line) for a missing file or one that supercav
     did not write."""
-    from supercav_cli.io.hdf5 import open_h5
+    from supercav_cli.results.conventions import open_h5
 
     with open_h5(path) as h5:  # a missing, unreadable or non-HDF5 file: one line
         kind = h5.attrs.get("kind")

@@ -1,4 +1,4 @@
-"""Read supercav result files into plain numpy dictionaries for plotting and reporting.
+"""Result files read into plain numpy dictionaries for the figures and the report (plot/).
 
 A maneuver (a single-maneuver file, or one case of a sweep file) becomes a dict::
 
@@ -12,7 +12,7 @@ A maneuver (a single-maneuver file, or one case of a sweep file) becomes a dict:
 
 A sweep file becomes ``{"kind": "sweep", "family", "parameter", "unit", "cases": [maneuver,
 ...] (file order), "summary": {column: (cases,) array}, "summary_cases": [names],
-"converged", "cases_total", "cases_done", "sweep_text"}``.
+"converged", "cases_total", "cases_done", "sweep_text", "config" (the model config, YAML)}``.
 
 A fly file (supercav fly) becomes ``{"kind": "fly", "family", "time" (N,), "plan": {state:
 (N,)}, "controllers": {name: {"states": {state: (runs, N)}, "commanded": {control: (runs,
@@ -31,9 +31,8 @@ import yaml
 
 from supercav_cli.errors import ConfigError
 from supercav_cli.families import FAMILIES, parameter_unit
-from supercav_cli.io.hdf5 import open_h5
 from supercav_cli.model.states import STATE
-
+from supercav_cli.results.conventions import open_h5
 
 
 def _text(value):
@@ -250,6 +249,7 @@ def _read_sweep(h5, path, config_yaml):
         "cases_total": int(h5.attrs.get("cases_total", len(cases))),
         "cases_done": int(h5.attrs.get("cases_done", len(cases))),
         "sweep_text": _plain(h5.attrs.get("sweep", "")),
+        "config": config_yaml,
     }
 
 
