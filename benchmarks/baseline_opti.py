@@ -90,8 +90,8 @@ def trim_guess(d):
     t_final = d["t_scale"]
     times = np.linspace(0, 1, n + 1) * t_final
     y = np.tile(tr.state, (n + 1, 1))
-    y[:, 6] = times * tr.speed * np.cos(tr.heading)
-    y[:, 7] = times * tr.speed * np.sin(tr.heading)
+    y[:, 6] = times * tr.speed * np.cos(tr.yaw)
+    y[:, 7] = times * tr.speed * np.sin(tr.yaw)
     return t_final, y.T, np.tile(tr.controls, (n, 1)).T
 
 

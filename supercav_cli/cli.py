@@ -149,24 +149,20 @@ def main_options(version: bool = typer.Option(False, "--version", callback=versi
     """supercav: trim, dives, turns and intercepts by direct transcription (CasADi + IPOPT)."""
 
 
-def _shipped_model_value(file, *keys):
-    """A number of a shipped model config, for --help (never fails: help text only)."""
-    from supercav_cli.config.loader import shipped_data
+def _shipped_text(name, key):
+    """The number at the dotted ``key`` of a shipped config as --help shows it ("?": none)."""
+    from supercav_cli.config.loader import shipped_number
 
-    try:
-        data = shipped_data(file)
-        for key in keys:
-            data = data[key]
-        return f"{data:g}"
-    except Exception:
-        return "?"
+    number = shipped_number(name, key)
+    return "?" if number is None else f"{number:g}"
 
 
-SHIPPED_SPEED = _shipped_model_value("default.yaml", "trim", "speed")
-SHIPPED_SIGMA = _shipped_model_value("environment.yaml", "cavitation_number")
+SHIPPED_SPEED = _shipped_text("default.yaml", "trim.speed")
+SHIPPED_SIGMA = _shipped_text("environment.yaml", "cavitation_number")
 
 ConfigOpt = typer.Option(None, "--config", "-c", help="Model config (vehicle, environment, "
                          "trim). Default: the shipped configs/default.yaml.")
+OverwriteOpt = Flag("--overwrite", help="Replace an existing output file.")
 
 
 @app.command()
@@ -179,7 +175,7 @@ def trim(
                                           f"{SHIPPED_SIGMA})."),
     config: Optional[Path] = ConfigOpt,
     output: str = typer.Option("outputs/trim.h5", "--output", "-o", help="HDF5 file."),
-    overwrite: bool = Flag("--overwrite", help="Replace an existing output file."),
+    overwrite: bool = OverwriteOpt,
     quiet: bool = Flag("--quiet", "-q", help="Print nothing on success."),
     json_out: bool = Flag("--json", help="Print the trim as JSON."),
     dry_run: bool = Flag("--dry-run", help="Check the config and the output, print the "
@@ -447,29 +443,14 @@ def report_not_converged(exc, output, cfg, model, overwrite, json_out):
     raise typer.Exit(EXIT_NO_SOLUTION)
 
 
-OverwriteOpt = Flag("--overwrite", help="Replace an existing output file.")
 QuietOpt = Flag("--quiet", "-q", help="No progress or summary.")
 JsonOpt = Flag("--json", help="Print the summary as JSON.")
-
-
-def _shipped_value(family, key):
-    """The value at the dotted ``key`` of the family's shipped maneuver file (for --help)."""
-    from supercav_cli.config.loader import shipped_data
-
-    try:
-        data = shipped_data(f"maneuvers/{family}.yaml")
-        for part in key.split("."):
-            data = data[part]
-        return data if isinstance(data, (int, float)) else None
-    except Exception:  # help text only: never fail because of it
-        return None
 
 
 def set_values(items, named):
     """{key: (value, "--set KEY")} from --set KEY=VALUE items (VALUE read as YAML); a key
     that a named option (``named``: {key: (value, option)}) also sets is refused."""
-    import yaml
-
+    from supercav_cli.config.loader import option_value
     from supercav_cli.errors import ConfigError
 
     out = {}
@@ -482,11 +463,7 @@ def set_values(items, named):
         if key in named:
             raise ConfigError(f"--set {key}: also set by {named[key][1]} (allowed: one of "
                               f"the two)")
-        try:
-            value = yaml.safe_load(text)
-        except yaml.YAMLError:
-            raise ConfigError(f"--set {key}: the value {text!r} is not YAML") from None
-        out[key] = (value, f"--set {key}")
+        out[key] = (option_value(text, f"--set {key}"), f"--set {key}")
     return out
 
 
@@ -506,11 +483,13 @@ def maneuver_command(family):
         return inspect.Parameter(flags[0].lstrip("-").replace("-", "_"),
                                  inspect.Parameter.KEYWORD_ONLY, default=Flag(*flags, help=help))
 
+    from supercav_cli.config.loader import shipped_number
+
     params, annotations, numbers = [], {}, {}
     for p in family.all_parameters():
         if p.option is None:
             continue
-        shipped = _shipped_value(family.name, p.key)
+        shipped = shipped_number(f"maneuvers/{family.name}.yaml", p.key)
         unit = "" if p.unit in ("", "1") else f", {p.unit}"
         text = (f"{p.help.rstrip('.')} (maneuver file: {p.key}{unit}"
                 f"{f'; shipped {shipped:g}' if shipped is not None else ''})")
@@ -523,7 +502,8 @@ def maneuver_command(family):
         annotations[o.flag.lstrip("-").replace("-", "_")] = Optional[float]
     common = [
         (opt(None, "--nodes", help="Number of grid intervals, 3 <= N <= 1000 (maneuver file: "
-             f"grid.intervals; shipped {_shipped_value(family.name, 'grid.intervals')})."),
+             f"grid.intervals; shipped "
+             f"{_shipped_text(f'maneuvers/{family.name}.yaml', 'grid.intervals')})."),
          Optional[int]),
         (opt(None, "--config", "-c", help="Model config (vehicle, environment, trim). Default: "
              "the shipped configs/default.yaml."), Optional[Path]),
@@ -535,7 +515,8 @@ def maneuver_command(family):
              "(a YAML value), e.g. --set mesh.max_degree=6; repeatable.", metavar="KEY=VALUE"),
          Optional[List[str]]),
         (opt(f"outputs/{family.name}.h5", "--output", "-o", help="HDF5 file."), str),
-        (flag("--overwrite", help="Replace an existing output file."), bool),
+        (inspect.Parameter("overwrite", inspect.Parameter.KEYWORD_ONLY, default=OverwriteOpt),
+         bool),
         (flag("--quiet", "-q", help="No progress or summary."), bool),
         (flag("--json", help="Print the summary as JSON."), bool),
         (flag("--dry-run", help="Check every input and the output, print the resolved "
@@ -561,8 +542,7 @@ def maneuver_command(family):
     command.__signature__ = inspect.Signature(params)
     command.__annotations__ = annotations
     command.__name__ = family.name
-    command.__doc__ = f"{family.description[0].upper()}{family.description[1:]}" \
-        f"{' (' + family.reference + ')' if getattr(family, 'reference', '') else ''}."
+    command.__doc__ = f"{family.description[0].upper()}{family.description[1:]}."
     return command
 
 

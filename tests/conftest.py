@@ -32,7 +32,7 @@ os.environ["SUPERCAV_CACHE"] = os.environ["SUPERCAV_TEST_CACHE"]
 
 @pytest.fixture(scope=shared("session"))
 def model_config():
-    from supercav_cli.config import load_model_config
+    from supercav_cli.config.loader import load_model_config
 
     return load_model_config()
 

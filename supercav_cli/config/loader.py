@@ -3,6 +3,9 @@
 An error reads ``FILE:LINE: field.path: what is wrong (what is allowed)``. Includes (a file name
 where a section is expected) are resolved relative to the including file, then among the
 configs shipped with the package, so the defaults work from any directory.
+
+The loader sits above the families (supercav_cli/families): a maneuver file is validated
+against its family's config class, which extends the schemas of config/schema.py below them.
 """
 
 import difflib
@@ -18,10 +21,11 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from supercav_cli.config.errors import ConfigError
+from supercav_cli.config.schema import (Environment, FieldError, FinTable, ManeuverBase,
+                                        ModelConfig, Trim, Vehicle)
+from supercav_cli.families import FAMILIES
 from supercav_cli.model.states import STATE
 from supercav_cli.problem.quantities import DERIVED
-from supercav_cli.config.schema import (Environment, FieldError, FinTable, ModelConfig, Trim,
-                                        Vehicle)
 
 
 def package_config(name):
@@ -150,6 +154,28 @@ def shipped_data(name):
 
 
 _SHIPPED = {}
+
+
+def shipped_number(name, key):
+    """The number at the dotted ``key`` of the shipped config ``name`` (``"default.yaml"``,
+    ``"trim.speed"``), or None where there is none: for help texts, which must not fail."""
+    try:
+        data = shipped_data(name)
+        for part in key.split("."):
+            data = data[part]
+    except (OSError, ValueError, yaml.YAMLError, KeyError, TypeError):
+        return None
+    return data if isinstance(data, (int, float)) else None
+
+
+def option_value(text, option):
+    """A value given on the command line, read as YAML as a config file's values are
+    (``--set mesh.max_degree=6``: 6; ``=1e-6``: a number; ``=false``: False); a text that is
+    not YAML is a ConfigError naming ``option``."""
+    try:
+        return _compose_and_construct(text)[1]
+    except yaml.YAMLError:
+        raise ConfigError(f"{option}: the value {text!r} is not YAML") from None
 
 
 # Limits of what a config file may be: configs are a few kB; anything far larger, or aliases
@@ -292,8 +318,6 @@ def _unit_at(model, loc):
             return extra["unit"]
     family = model.model_fields.get("family")  # a maneuver: its family's own numbers
     if family is not None and isinstance(family.default, str):
-        from supercav_cli.families import FAMILIES
-
         key = ".".join(str(part) for part in loc)
         fam = FAMILIES.get(family.default)
         for p in fam.all_parameters() if fam else ():
@@ -514,8 +538,6 @@ def _kind_keys():
     have it). The sweep file's model (sweep/config.py) is in a layer above this module: its
     keys are written out here."""
     from supercav_cli.config.scenario import Scenario
-    from supercav_cli.config.schema import ManeuverBase
-    from supercav_cli.families import FAMILIES
 
     keys = {"model": set(TOP_KEYS), "vehicle": set(Vehicle.model_fields),
             "environment": set(Environment.model_fields),
@@ -685,13 +707,14 @@ def _check_cavitation(vehicle, environment, trim, source, lines, prefix):
 
     rho, g, sigma = environment.water_density, environment.gravity, environment.cavitation_number
     p_inf = cav_law.ambient_pressure(c.depth, c.atmospheric_pressure, rho, g)
-    q = cav_law.dynamic_pressure(trim.speed, rho)
-    sigma_v = (p_inf - c.vapour_pressure) / q
+    dynamic_pressure = cav_law.dynamic_pressure(trim.speed, rho)
+    sigma_v = (p_inf - c.vapour_pressure) / dynamic_pressure
     if sigma >= sigma_v:
         fail(("depth",), f"at {c.depth:g} m and the trim speed {trim.speed:g} m/s the vapour "
              f"cavity has sigma = {sigma_v:.4g}: the cavity pressure for the trim's sigma = "
-             f"{sigma:g} would be {p_inf - sigma * q:.0f} Pa, below the vapour pressure "
-             f"{c.vapour_pressure:g} Pa (allowed: a depth or speed with sigma_v > {sigma:g})")
+             f"{sigma:g} would be {p_inf - sigma * dynamic_pressure:.0f} Pa, below the vapour "
+             f"pressure {c.vapour_pressure:g} Pa (allowed: a depth or speed with sigma_v > "
+             f"{sigma:g})")
     limit = largest_covering_sigma(vehicle, environment)
     if c.sigma_max >= limit:
         fail(("sigma_max",), f"{c.sigma_max:g}: at this sigma the cavity no longer encloses "
@@ -750,8 +773,6 @@ def dump_config(config, width=100):
 def maneuver_class(data, source, lines, family=None):
     """The family config class of a maneuver mapping (supercav_cli.families), checked: a
     known family, the one the caller runs, its own section and no other family's."""
-    from supercav_cli.families import FAMILIES
-
     names = list(FAMILIES)
     name = data.get("family")
     where = f"{source}:{_line_of(lines, ('family',))}: family"
@@ -845,8 +866,6 @@ def check_maneuver(mcfg, cfg, source, overrides=None, swept=None):
     is reported at that location (an option's name, or (location, label)). ``swept``: the
     dotted key a sweep replaces (the family's own checks then run on each of its values, in
     sweep/config.py)."""
-    from supercav_cli.families import family
-
     def located(source, *loc):
         return _override_or_line(source, overrides, *loc)
     controls = cfg.control_names()
@@ -860,7 +879,7 @@ def check_maneuver(mcfg, cfg, source, overrides=None, swept=None):
                               f"the delayed cavity's past (environment.cavitation.memory: "
                               f"delayed; allowed: {allowed})")
     if swept is None:
-        family(mcfg.family).check(mcfg, cfg, value_locations(source, overrides))
+        FAMILIES[mcfg.family].check(mcfg, cfg, value_locations(source, overrides))
     lo, hi, _ = (dict(zip(controls, a)) for a in cfg.control_limits())
     for name, act in mcfg.actuators.items():
         if name not in controls:

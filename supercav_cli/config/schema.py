@@ -782,8 +782,6 @@ class ManeuverBase(Strict):
         """The value of the family's own parameter (the depth of a dive, ...)."""
         return getattr(self.section, self.primary_field)
 
-    target = section_value
-
     @model_validator(mode="after")
     def _degrees_match_the_grid(self):
         degree = self.transcription.degree

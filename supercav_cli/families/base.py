@@ -57,7 +57,6 @@ class Family:
     parameters = ()  # further Parameters of the family's section
     options = ()  # further command-line Options
     view = "3d"  # how a trajectory is drawn: "vertical" (depth vs distance) or "3d"
-    mirrored_end = False
 
     # ------------------------------------------------------------ parameters
     def all_parameters(self):

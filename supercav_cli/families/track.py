@@ -22,6 +22,10 @@ from supercav_cli.problem.maneuvers import Maneuver, base_problem, turn_duration
 from supercav_cli.problem.ocp import Constraint
 
 POS = STATE.slices("position")
+# The intercept problem's parameters p, by name: the target's start position (m) and velocity
+# (m/s) in the vehicle's frame, and the radius of the target sphere (m)
+P_START, P_VELOCITY, P_RADIUS = slice(0, 3), slice(3, 6), 6
+P_SIZE = 7
 
 
 class TrackSection(Strict):
@@ -81,15 +85,15 @@ class Track(Family):
                   "--target-radius", "Radius of the target sphere, m."))
 
     def build(self, model, trim, mcfg):
-        """Parameters p = (target start position, target velocity, target radius)."""
+        """The problem's parameters p: P_START, P_VELOCITY and P_RADIUS of the target."""
         ocp = base_problem(model, trim, mcfg)
         # the final controls are free too: the intercept does not end in a trim
         ocp.terminal_control_lower = ocp.control_lower.copy()
         ocp.terminal_control_upper = ocp.control_upper.copy()
         y, u = ca.MX.sym("y", model.n_states), ca.MX.sym("u", model.n_controls)
-        t, p = ca.MX.sym("T"), ca.MX.sym("p", 7)
-        miss = y[POS] - (p[0:3] + p[3:6] * t)
-        fn = ca.Function("intercept", [y, u, t, p], [ca.sumsqr(miss) / p[6]**2])
+        t, p = ca.MX.sym("T"), ca.MX.sym("p", P_SIZE)
+        miss = y[POS] - (p[P_START] + p[P_VELOCITY] * t)
+        fn = ca.Function("intercept", [y, u, t, p], [ca.sumsqr(miss) / p[P_RADIUS]**2])
         intercept = Constraint("intercept", fn, np.array([-np.inf]), np.array([1.0]))
         ocp.terminal.append(intercept)
         section = mcfg.track
@@ -97,7 +101,10 @@ class Track(Family):
         def set_angle(angle_deg):
             start = target_path(section, angle_deg, [0.0])[0]
             velocity = target_path(section, angle_deg, [1.0])[0] - start
-            ocp.parameters = np.concatenate([start, velocity, [section.target_radius]])
+            parameters = np.empty(P_SIZE)
+            parameters[P_START], parameters[P_VELOCITY] = start, velocity
+            parameters[P_RADIUS] = section.target_radius
+            ocp.parameters = parameters
 
         def set_stage(final):
             # the plan that is flown aims at a sphere smaller by plan_margin, so that a flown
@@ -144,7 +151,7 @@ class Track(Family):
     def shift_parameters(self, parameters, elapsed):
         """The target has run on: its start moves by its velocity times the time elapsed."""
         p = np.array(parameters, float)
-        p[0:3] = p[0:3] + p[3:6] * elapsed
+        p[P_START] = p[P_START] + p[P_VELOCITY] * elapsed
         return p
 
     def diagnostic_labels(self, mcfg):

@@ -51,7 +51,8 @@ def fix_attitude(ocp, q_end):
             ocp.terminal_lower[Q0 + j] = ocp.terminal_upper[Q0 + j] = q_end[j]
 
 
-def heading(q4):
+def yaw_of(q4):
+    """The 3-2-1 Euler angle psi (rad) of a quaternion: the direction the body points in."""
     return float(euler_321(ca.DM(q4))[0])
 
 
@@ -74,7 +75,7 @@ class Turn(Family):
             ocp.state_lower[z] = ocp.state_upper[z] = trim.state[z]
 
         def set_heading(heading_deg):
-            q_end = np.array(quaternion_from_euler_321(trim.heading + np.radians(heading_deg),
+            q_end = np.array(quaternion_from_euler_321(trim.yaw + np.radians(heading_deg),
                                                        theta, phi).full()).ravel()
             ocp.terminal_lower[QUAT], ocp.terminal_upper[QUAT] = -np.inf, np.inf
             fix_attitude(ocp, q_end)
@@ -94,7 +95,7 @@ class Turn(Family):
         return Maneuver(ocp, set_heading, adapt, first_guess)
 
     def end_condition(self, mcfg, value, y0, state, t_final, tol):
-        turned = math.degrees(heading(state[QUAT]) - heading(y0[QUAT]))
+        turned = math.degrees(yaw_of(state[QUAT]) - yaw_of(y0[QUAT]))
         error = abs((turned - value + 180) % 360 - 180)
         return EndCondition("final heading error", error, tol.attitude_deg, "deg")
 

@@ -29,6 +29,7 @@ def ambient_pressure(depth, atmospheric, rho, g):
 
 
 def dynamic_pressure(speed, rho):
+    """rho V^2 / 2 (Pa)."""
     return 0.5 * rho * speed**2
 
 

@@ -11,8 +11,9 @@ def disk_normal(delta_n):
 def cavitator_force(v_n, delta_n, rho, area, cd):
     """Force on the disk, normal to it: s_N = -1/2 rho A_N C_D(0) |v_N| (v_N . n1) n1.
 
-    This equals lift L_N = q A C_D sin(a) cos(a) plus drag D_N = q A C_D cos^2(a) of the paper,
-    written without the cavitator triad's n2, which is singular at zero incidence.
+    This equals lift L_N = q_inf A C_D sin(a) cos(a) plus drag D_N = q_inf A C_D cos^2(a) of
+    the paper (q_inf = rho |v_N|^2 / 2, the dynamic pressure; not the pitch rate q), written
+    without the cavitator triad's n2, which is singular at zero incidence.
     """
     n1 = disk_normal(delta_n)
     speed = ca.sqrt(ca.sumsqr(v_n) + 1e-12)

@@ -19,7 +19,8 @@ class Quantity:
 
 
 class StateVector:
-    """An ordered set of quantities with named groups (contiguous slices)."""
+    """An ordered set of quantities with named groups (contiguous slices): the states
+    (``STATE``) and the delayed cavity's memory quantities (model/vehicle.py ``MEMORY``)."""
 
     def __init__(self, quantities, groups):
         self.quantities = tuple(quantities)

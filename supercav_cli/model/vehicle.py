@@ -19,7 +19,21 @@ from supercav_cli.model import cavitation, cavity, fins, planing
 from supercav_cli.model.params import LinearFinParams, ModelParams
 from supercav_cli.model.cavitator import cavitator_force
 from supercav_cli.model.rotation import quaternion_rate, rotation_matrix
-from supercav_cli.model.states import STATE
+from supercav_cli.model.states import STATE, Quantity, StateVector
+
+
+# What a cavity section remembers of its formation, the memory quantities m of the delayed
+# cavity (VehicleModel.memory_quantities): the cavitator's inertial position r_N and velocity
+# v_N and sigma then, with the scales the NLP divides them by.
+MEMORY = StateVector([
+    Quantity("x_N", "m", 100.0, "cavitator position, inertial e1"),
+    Quantity("y_N", "m", 100.0, "cavitator position, inertial e2"),
+    Quantity("z_N", "m", 100.0, "cavitator position, inertial e3"),
+    Quantity("xdot_N", "m/s", 100.0, "cavitator velocity, inertial e1"),
+    Quantity("ydot_N", "m/s", 100.0, "cavitator velocity, inertial e2"),
+    Quantity("zdot_N", "m/s", 100.0, "cavitator velocity, inertial e3"),
+    Quantity("sigma", "1", 0.02, "cavitation number at the cavitator"),
+], groups={"r_N": ("x_N", "z_N"), "v_N": ("xdot_N", "zdot_N")})
 
 
 def _vec(a):
@@ -38,8 +52,8 @@ class MemoryFunctions:
     immersion: ca.Function  # -> fin immersions
     breakdown: ca.Function  # -> the outputs of VehicleModel.breakdown
     delays: ca.Function  # y -> ages (s) per station
-    quantities: ca.Function  # (y, u) -> m: the cavitator's r_N, v_N (inertial) and sigma
-    scale: np.ndarray  # of m, for the NLP
+    quantities: ca.Function  # (y, u) -> m (MEMORY): the cavitator's r_N, v_N and sigma
+    scale: np.ndarray  # of m, for the NLP (MEMORY.scales)
     stations: tuple
 
 
@@ -111,9 +125,9 @@ class VehicleModel:
         """The fixed cavity pressure, or the trim's gas flow, that fly the trim (speed
         c.reference_speed, z = 0) at the configured sigma: the trim is the paper's."""
         p_inf = cavitation.ambient_pressure(c.depth, c.atmospheric_pressure, self.rho, self.g)
-        q = cavitation.dynamic_pressure(c.reference_speed, self.rho)
+        dynamic_pressure = cavitation.dynamic_pressure(c.reference_speed, self.rho)
         if c.cavity_pressure == "fixed":
-            self.cavity_pressure = p_inf - self.sigma * q
+            self.cavity_pressure = p_inf - self.sigma * dynamic_pressure
         else:
             sigma_v = cavitation.cavitation_number(p_inf, c.vapour_pressure,
                                                    c.reference_speed, self.rho)
@@ -183,12 +197,9 @@ class VehicleModel:
         speed = ca.norm_2(v + ca.cross(omega, ca.DM(self.geometry.r_cavitator)))
         return ca.vertcat(*[length / speed for length in self.memory_lengths()])
 
-    # what a cavity section remembers of its formation: the cavitator's inertial position and
-    # velocity and sigma then, with the scales the NLP divides them by
-    MEMORY_SCALE = (100.0, 100.0, 100.0, 100.0, 100.0, 100.0, 0.02)
-
     def memory_quantities(self, y, u):
-        """(r_N inertial (3), v_N inertial (3), sigma) of the cavitator at (y, u)."""
+        """The memory quantities m (MEMORY: r_N, v_N inertial and sigma) of the cavitator at
+        (y, u)."""
         r_nb = ca.DM(self.geometry.r_cavitator)
         rot = rotation_matrix(y[STATE.slices("attitude")])
         v, w = y[STATE.slices("velocity")], y[STATE.slices("rate")]
@@ -207,7 +218,8 @@ class VehicleModel:
         section at the equivalent distance |v_N| age behind it: in steady straight flight O
         is the cavitator itself and the cavity the quasi-steady one exactly."""
         pos, q4 = y[STATE.slices("position")], y[STATE.slices("attitude")]
-        r_n, v_n, sigma_d = m[0:3], m[3:6], m[6]
+        r_n, v_n, sigma_d = m[MEMORY.slices("r_N")], m[MEMORY.slices("v_N")], \
+            m[MEMORY.index("sigma")]
         speed = ca.sqrt(ca.sumsqr(v_n) + 1e-12)
         e = -v_n / speed
         origin = r_n - speed * age * e
@@ -309,7 +321,7 @@ class VehicleModel:
         """The delayed-cavity model as functions of (y, u) and the memory quantities m per
         station: dynamics, transom contact, fin immersions; the delays and the quantities
         (docs/cavity-physics.md)."""
-        n_m = len(self.MEMORY_SCALE)
+        n_m = len(MEMORY)
         hist = [ca.SX.sym(f"m_{name}", n_m) for name in self.MEMORY_STATIONS]
         names = [f"m_{name}" for name in self.MEMORY_STATIONS]
         flat = hist
@@ -330,7 +342,7 @@ class VehicleModel:
             delays=ca.Function("delays", [y], [self.delays(y)], ["y"], ["delays"]),
             quantities=ca.Function("memory_quantities", [y, u], [self.memory_quantities(y, u)],
                                    ["y", "u"], ["m"]),
-            scale=np.array(self.MEMORY_SCALE),
+            scale=np.array(MEMORY.scales),
             stations=self.MEMORY_STATIONS)
 
     def _outputs(self, ld):
@@ -383,8 +395,8 @@ def trajectory_outputs(model, states, controls_at_nodes, memory_inputs=None):
     # map() stacks the (n_comp, 3) blocks of successive nodes side by side
     forces = np.array(res["forces"].full()).reshape(nc, n, 3)
     moments = np.array(res["moments"].full()).reshape(nc, n, 3)
-    q = ca.MX.sym("q", 4)
-    euler = ca.Function("euler", [q], [ca.vertcat(*euler_321(q))]).map(n)
+    q4 = ca.MX.sym("q", 4)
+    euler = ca.Function("euler", [q4], [ca.vertcat(*euler_321(q4))]).map(n)
     quat = STATE.slices("attitude")
     psi_theta_phi = np.array(euler(states[:, quat].T).full())
     immersion = np.array(res["immersion"].full())

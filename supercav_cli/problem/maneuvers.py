@@ -3,7 +3,8 @@ themselves are the modules of supercav_cli/families/).
 
 A family's builder returns a ``Maneuver``: the OCP, a function that sets the family's
 parameter (depth, heading, ...) on it, one that turns a solution for one parameter value into
-a guess for another, a first guess, and the end condition a flight of the plan must meet.
+a guess for another, and a first guess (the end condition a flight of the plan must meet is
+the family's: families/base.py ``Family.end_condition``).
 Errors that point at the maneuver file are ProblemErrors with the key path.
 """
 
@@ -30,9 +31,6 @@ class Maneuver:
     adapt_guess: Callable  # (trajectory, from_value, to_value) -> Trajectory, or a list of
     # them: each is solved and the best converged optimum kept
     first_guess: Callable = None  # (nodes, value) -> Trajectory: a start with no solution yet
-    # (flown final state, T, value, tolerances) -> verify.EndCondition: the family's end
-    # condition checked on the flown trajectory
-    end_condition: Callable = None
     # final -> None: set the problem up for the continuation steps (False) or for the plan
     # that is flown (True), e.g. the intercept's smaller planning sphere
     set_stage: Callable = None
@@ -62,7 +60,7 @@ def _trim_guess(model, trim, nodes, t_final, n):
     """Constant trim states flying straight ahead; controls at trim."""
     times = nodes * t_final
     states = np.tile(trim.state, (n + 1, 1))
-    v_inertial = np.array([trim.speed * np.cos(trim.heading), trim.speed * np.sin(trim.heading)])
+    v_inertial = np.array([trim.speed * np.cos(trim.yaw), trim.speed * np.sin(trim.yaw)])
     states[:, STATE.index("x")] = times * v_inertial[0]
     states[:, STATE.index("y")] = times * v_inertial[1]
     return node_trajectory(t_final, nodes, states, np.tile(trim.controls, (n, 1)))
@@ -94,7 +92,7 @@ def attitude_path_guess(trim, nodes, t_final, d_psi=0.0, d_theta=0.0, phi=0.0):
     nodes = np.asarray(nodes, float)
     times = nodes * t_final
     n1 = len(nodes)
-    psi = trim.heading + np.broadcast_to(d_psi, (n1,))
+    psi = trim.yaw + np.broadcast_to(d_psi, (n1,))
     theta = trim.pitch + np.broadcast_to(d_theta, (n1,))
     phi = trim.roll + np.broadcast_to(phi, (n1,))
     q = _quaternions_321(psi, theta, phi)

@@ -1,9 +1,9 @@
 """Level steady flight (trim) as a small NLP, spec section 8 (solved by solve/trim.py).
 
 Unknowns: pitch theta, roll phi and all controls; equations: the six body accelerations
-vanish with zero body rates and the inertial velocity horizontal at the given speed and heading.
-That leaves one degree of freedom (essentially pitch); the configured extra condition picks
-one trim (see configs/default.yaml).
+vanish with zero body rates and the inertial velocity horizontal at the given speed and yaw
+(the direction of flight). That leaves one degree of freedom (essentially pitch); the
+configured extra condition picks one trim (see configs/default.yaml).
 """
 
 import math
@@ -38,7 +38,7 @@ class TrimNotFound(Exception):
 @dataclass
 class TrimResult:
     speed: float
-    heading: float
+    yaw: float  # rad, 3-2-1 psi: the direction of flight (0: along e1)
     state: np.ndarray  # the 13 states
     controls: np.ndarray
     pitch: float  # rad, 3-2-1 theta (positive nose down, e3 up)
@@ -53,10 +53,10 @@ class TrimResult:
     transom_immersion: float = float('nan')  # m, h_p: > 0 the transom is in the cavity wall
 
 
-def level_state(speed, heading, pitch, roll):
+def level_state(speed, yaw, pitch, roll):
     """State vector for level flight: zero rates, inertial velocity speed * (cos psi, sin psi, 0)."""
-    q4 = quaternion_from_euler_321(heading, pitch, roll)
-    v_inertial = ca.vertcat(speed * ca.cos(heading), speed * ca.sin(heading), 0)
+    q4 = quaternion_from_euler_321(yaw, pitch, roll)
+    v_inertial = ca.vertcat(speed * ca.cos(yaw), speed * ca.sin(yaw), 0)
     v_body = rotation_matrix(q4).T @ v_inertial
     return ca.vertcat(v_body, ca.DM.zeros(6), q4)
 
@@ -78,7 +78,7 @@ class TrimProblem:
         return z[0], z[1], z[2:] * self.scale
 
 
-def trim_problem(model, speed, heading=0.0, extra_condition="least_deflection", max_pitch=None,
+def trim_problem(model, speed, yaw=0.0, extra_condition="least_deflection", max_pitch=None,
                  no_contact=False):
     """``no_contact``: the transom kept off the cavity wall (h_p <= 0) as a constraint; used
     only to search again when the free trim NLP has found a planing trim (solve/trim.py)."""
@@ -87,7 +87,7 @@ def trim_problem(model, speed, heading=0.0, extra_condition="least_deflection", 
     z = ca.MX.sym("z", 2 + nu)  # [theta, phi, controls / scale]
     scale = model.control_scales()
     theta, phi, u = z[0], z[1], z[2:] * ca.DM(scale)
-    y = level_state(speed, heading, theta, phi)
+    y = level_state(speed, yaw, theta, phi)
     accel = model.dynamics(y, u)[VELOCITY_AND_RATES]
 
     i_thrust = model.control_index("thrust")
@@ -112,7 +112,7 @@ def trim_problem(model, speed, heading=0.0, extra_condition="least_deflection", 
         i = 2 + model.control_index("ventilation")
         lbx[i] = ubx[i] = model.trim_ventilation / scale[i - 2]
     # guess: thrust balances the drag of the undeflected vehicle
-    y0 = np.array(level_state(speed, heading, 0.0, 0.0).full()).ravel()
+    y0 = np.array(level_state(speed, yaw, 0.0, 0.0).full()).ravel()
     drag = -model.evaluate(y0, np.zeros(nu))["forces"][:, 0]
     drag = float(drag[np.arange(len(drag)) != model.component_names.index("thrust")].sum())
     x0 = np.clip(np.zeros(2 + nu), lbx, ubx)
@@ -121,15 +121,15 @@ def trim_problem(model, speed, heading=0.0, extra_condition="least_deflection", 
     return TrimProblem({"x": z, "f": objective, "g": g}, lbx, ubx, lbg, ubg, x0, scale)
 
 
-def trim_result(model, problem, res, speed, heading):
+def trim_result(model, problem, res, speed, yaw):
     """The TrimResult of the NLP's solution ``res`` (solve/ipopt.NlpResult); raises
     TrimNotFound when it is not an equilibrium."""
     theta_v, phi_v, controls = problem.decode(res.x)
-    state = np.array(level_state(speed, heading, theta_v, phi_v).full()).ravel()
+    state = np.array(level_state(speed, yaw, theta_v, phi_v).full()).ravel()
     parts = model.evaluate(state, controls)
     force = parts["forces"].sum(axis=0)
     moment = parts["moments"].sum(axis=0)
-    result = TrimResult(speed, heading, state, controls, theta_v, phi_v,
+    result = TrimResult(speed, yaw, state, controls, theta_v, phi_v,
                         float(np.abs(force).max()), float(np.abs(moment).max()), res.status,
                         res.iterations, res.wall_time, False)
     accel_v = np.abs(np.array(model.dynamics(state, controls).full()).ravel()

@@ -39,7 +39,7 @@ class MemorySimulator:
         before t = 0."""
         self.max_step = float(max_step)
         self.delays = sx_function(delays)
-        q = sx_function(quantities)
+        memory_quantities = sx_function(quantities)
         f = sx_function(dynamics)
         ny, nu = f.size1_in(0), f.size1_in(1)
         self.ny, self.nu = ny, nu
@@ -48,7 +48,7 @@ class MemorySimulator:
         yd = [ca.SX.sym(f"yd{i}", ny) for i in range(k)]
         ud = [ca.SX.sym(f"ud{i}", nu) for i in range(k)]
         self.rhs = ca.Function("memory_rhs", [y, u, *yd, *ud],
-                               [f(y, u, *[q(a, b) for a, b in zip(yd, ud)])])
+                               [f(y, u, *[memory_quantities(a, b) for a, b in zip(yd, ud)])])
         self.history_controls = np.asarray(history_controls, float)
         self.n_stations = k
 

@@ -23,8 +23,11 @@ diagonal.
 import casadi as ca
 import numpy as np
 
+from supercav_cli.model.vehicle import MEMORY
 from supercav_cli.solve.assembly import sx_function
 
+R_N, V_N = MEMORY.slices("r_N", "v_N")  # in the memory quantities m
+SIGMA = MEMORY.index("sigma")
 HISTORY = -1  # the query is before t = 0
 MEMORY_PREFIX = "memory_"  # the link rows' constraint groups
 
@@ -87,11 +90,12 @@ class Links:
         """What the dynamics read at a point: blend * m + (1 - blend) * m_qs, with m_qs the
         past of a straight flight at the present state (r_N - v_N a_k, v_N, sigma), for which
         the delayed cavity is the quasi-steady one (blend 1: the delayed cavity alone)."""
-        q = self.quantities(y, u)
+        present = self.quantities(y, u)
         ages = self.delays(y)
         out = []
         for k, m in enumerate(self.unknowns(w_scaled)):
-            m_qs = ca.vertcat(q[0:3] - q[3:6] * ages[k], q[3:])
+            m_qs = ca.vertcat(present[R_N] - present[V_N] * ages[k], present[V_N],
+                              present[SIGMA])
             out.append(self.blend * m + (1 - self.blend) * m_qs)
         return out
 
@@ -100,7 +104,7 @@ class Links:
         ctx, scheme, lay = self.ctx, self.scheme, self.ctx.layout
         degrees, nodes, ds, pts = scheme.mesh.degrees, scheme.mesh.nodes, scheme.mesh.ds, \
             scheme.points
-        q, delays = self.quantities, self.delays
+        quantities, delays = self.quantities, self.delays
         groups = {}
         for point in range(lay.n_points):
             for k in range(self.n_stations):
@@ -117,9 +121,9 @@ class Links:
             age = delays(y)[k]
             if d == HISTORY:  # the straight trim flight before t = 0 (y_p is the first point)
                 y0_s = ctx.sym("y0", lay.ny)
-                m0 = q(ctx.state(y0_s), ca.DM(self.memory.history_controls))
+                m0 = quantities(ctx.state(y0_s), ca.DM(self.memory.history_controls))
                 t_q = c[0] * t_phys - age
-                source = ca.vertcat(m0[0:3] + m0[3:6] * t_q, m0[3:])
+                source = ca.vertcat(m0[R_N] + m0[V_N] * t_q, m0[V_N], m0[SIGMA])
                 z = ca.vertcat(t_s, y_p, w, y0_s)
                 index = [lay.t(scheme.point_interval[[pt for pt, _ in members]])[None, :],
                          np.column_stack([lay.y(pt) for pt, _ in members]),
@@ -133,7 +137,7 @@ class Links:
                 tau = (c[0] - age / t_phys) / c[1]  # may leave [0, 1] a little: extrapolated
                 basis = lagrange_basis(scheme.local_taus(d), tau)
                 local_taus = scheme.local_taus(d)
-                source = sum(b * q(ctx.state(v), scheme.control_at(slots, ta, ctx))
+                source = sum(b * quantities(ctx.state(v), scheme.control_at(slots, ta, ctx))
                              for b, v, ta in zip(basis, ys, local_taus))
                 z = ca.vertcat(t_s, y_p, w, *ys, *slots)
                 index = [lay.t(scheme.point_interval[[pt for pt, _ in members]])[None, :],

@@ -6,9 +6,9 @@ from supercav_cli.problem.trim import TrimNotFound, planing, trim_problem, trim_
 from supercav_cli.solve.ipopt import NlpSolver, ipopt_options
 
 
-def solve_trim(model, speed, heading=0.0, extra_condition="least_deflection", max_pitch=None,
+def solve_trim(model, speed, yaw=0.0, extra_condition="least_deflection", max_pitch=None,
                solver_options=None, allow_planing=False):
-    """The TrimResult at ``speed`` and ``heading``; raises problem.trim.TrimNotFound.
+    """The TrimResult at ``speed`` and ``yaw``; raises problem.trim.TrimNotFound.
 
     The trim NLP leaves the transom free. When IPOPT finds a trim that planes on the cavity
     wall and ``allow_planing`` is off (config trim.planing: forbid), the NLP is solved again
@@ -18,13 +18,13 @@ def solve_trim(model, speed, heading=0.0, extra_condition="least_deflection", ma
     that second solve carries the constraint, so a trim clear of the wall is computed as
     before, to the last digit."""
     options = ipopt_options(**(solver_options or {}))
-    free = trim_problem(model, speed, heading, extra_condition, max_pitch)
-    result = solve_trim_problem(model, free, options, speed, heading)
+    free = trim_problem(model, speed, yaw, extra_condition, max_pitch)
+    result = solve_trim_problem(model, free, options, speed, yaw)
     if allow_planing or not planing(result):
         return result
-    clear = trim_problem(model, speed, heading, extra_condition, max_pitch, no_contact=True)
+    clear = trim_problem(model, speed, yaw, extra_condition, max_pitch, no_contact=True)
     try:
-        return solve_trim_problem(model, clear, options, speed, heading)
+        return solve_trim_problem(model, clear, options, speed, yaw)
     except TrimNotFound as exc:
         raise TrimNotFound(
             f"no level trim at {speed:g} m/s clear of the cavity wall: the only one found "
@@ -34,9 +34,9 @@ def solve_trim(model, speed, heading=0.0, extra_condition="least_deflection", ma
             f"{exc.iterations} iterations", exc.status, exc.iterations) from exc
 
 
-def solve_trim_problem(model, problem, options, speed, heading=0.0):
+def solve_trim_problem(model, problem, options, speed, yaw=0.0):
     """The TrimResult of one trim NLP (problem/trim.py TrimProblem) solved with IPOPT
     ``options``; raises TrimNotFound."""
     res = NlpSolver(problem.nlp, options).solve(problem.x0, problem.lbx, problem.ubx,
                                                 problem.lbg, problem.ubg)
-    return trim_result(model, problem, res, speed, heading)
+    return trim_result(model, problem, res, speed, yaw)

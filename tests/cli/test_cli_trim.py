@@ -17,7 +17,7 @@ import pytest
 import yaml
 
 import supercav_cli
-from supercav_cli.config import package_config
+from supercav_cli.config.loader import package_config
 
 STATES = ("u", "v", "w", "p", "q", "r", "x", "y", "z", "q0", "q1", "q2", "q3")
 CONTROLS = ("thrust", "cavitator", "elevator", "rudder_2", "rudder_4")

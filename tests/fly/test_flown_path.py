@@ -5,6 +5,7 @@ less passes, a hair more fails."""
 
 import numpy as np
 
+from supercav_cli.model.states import STATE
 from supercav_cli.solve.verify import PathLimits, compare
 
 
@@ -13,7 +14,7 @@ def pitched(states, dw):
     """The states with the body velocity w raised by ``dw`` (m/s): the body's angle to its
     cavity's axis grows by about dw / u, and the transom moves into the cavity wall."""
     out = np.array(states, float)
-    out[:, 2] += dw
+    out[:, STATE.index("w")] += dw
     return out
 
 
@@ -55,7 +56,7 @@ def test_sigma_band_on_the_flight_at_its_boundary():
     cfg, model = api.load_model(package_config("ventilated.yaml"))
     tr = api.trim(cfg, model)
     y = np.tile(np.asarray(tr.state, float), (5, 1))
-    y[:, 8] -= 30.0  # 30 m deeper
+    y[:, STATE.index("z")] -= 30.0  # 30 m deeper
     s = np.linspace(0, 1, 5)
     traj = Trajectory(1.0, s, y, "linear", s, np.tile(tr.controls, (5, 1)))
     sigma = PathLimits().checks(model, traj, y)[1].value

@@ -18,6 +18,7 @@ from supercav_cli.solve.verify import compare
 
 
 Z = STATE.index("z")
+VEL, POS, ATT = STATE.slices("velocity", "position", "attitude")
 
 
 def scenario(**sections):
@@ -74,9 +75,9 @@ def test_a_steady_current_moves_the_open_loop_flight_by_w_times_t(plan, current)
     w = np.array([speed * np.cos(direction), speed * np.sin(direction),
                   current.get("vertical", 0.0)])
     t = moved.time[:, None]
-    assert np.allclose(moved.states[:, 6:9], still.states[:, 6:9] + w * t, atol=1e-6)
+    assert np.allclose(moved.states[:, POS], still.states[:, POS] + w * t, atol=1e-6)
     # the attitude and the velocity over ground are the still-water ones (v_rel + R^T w)
-    assert np.allclose(moved.states[:, 9:], still.states[:, 9:], atol=1e-9)
+    assert np.allclose(moved.states[:, ATT], still.states[:, ATT], atol=1e-9)
     assert moved.states[-1, Z] - still.states[-1, Z] == pytest.approx(
         w[2] * plan.t_final, abs=1e-6)
     if current.get("vertical"):
@@ -163,7 +164,7 @@ def test_runge_kutta_truth_flight_agrees_with_cvodes(plan):
         sc = Scenario.model_validate({**dispersed, "integration": integration})
         out[integration["method"]] = Study(plan, sc, ["lqr"]).run(3, 1)["lqr"]
     rk, cv = out["rk4"], out["cvodes"]
-    assert np.abs(rk.states[:, 6:9] - cv.states[:, 6:9]).max() < 1e-4  # m
+    assert np.abs(rk.states[:, POS] - cv.states[:, POS]).max() < 1e-4  # m
     assert rk.end_value == pytest.approx(cv.end_value, abs=5e-5)  # m
     assert rk.min_clearance == pytest.approx(cv.min_clearance, abs=1e-5)
 
@@ -267,7 +268,7 @@ def test_a_fixed_sigma_plan_flown_where_sigma_follows_depth(plan):
     assert truth.cavitation is not None and plan.model.cavitation is None
     y_end, u_end = plan.trajectory.states[-1], plan.trajectory.controls[-1]
     sigma = float(truth.sigma_function(y_end, u_end))
-    speed = float(np.linalg.norm(y_end[:3]))  # level trim at the end: ~ the cavitator's
+    speed = float(np.linalg.norm(y_end[VEL]))  # level trim at the end: ~ the cavitator's
     sigma_0 = plan.model.sigma
     expected = sigma_0 + 2 * 9.81 * (plan.y0[Z] - y_end[Z]) / speed**2
     assert sigma == pytest.approx(expected, rel=2e-3)

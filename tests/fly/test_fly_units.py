@@ -14,6 +14,9 @@ from supercav_cli.fly.flight import error_of, rotation
 from supercav_cli.fly.study import wilson_interval
 from supercav_cli.fly.world import draw, sample
 from supercav_cli.model.rotation import rotation_matrix
+from supercav_cli.model.states import STATE
+
+ATT = STATE.slices("attitude")
 
 
 def test_wilson_interval_against_hand_numbers():
@@ -68,36 +71,37 @@ def test_a_wrong_riccati_update_is_caught():
 def _random_state(rng):
     q = rng.standard_normal(4)
     q /= np.linalg.norm(q)
-    return np.concatenate([rng.standard_normal(9), q])
+    return np.concatenate([rng.standard_normal(ATT.start), q])
 
 
 def test_error_and_compose_are_inverse_and_small_rotations_read_as_rotation_vectors():
     rng = np.random.default_rng(7)
-    x, y, yr = ca.SX.sym("x", 12), ca.SX.sym("y", 13), ca.SX.sym("yr", 13)
+    x, y = ca.SX.sym("x", errors.N_ERROR), ca.SX.sym("y", len(STATE))
+    yr = ca.SX.sym("yr", len(STATE))
     comp = ca.Function("c", [x, yr], [errors.compose(x, yr)])
     err = ca.Function("e", [y, yr], [errors.error(y, yr)])
     for _ in range(5):
         ref = _random_state(rng)
-        dx = 0.1 * rng.standard_normal(12)
+        dx = 0.1 * rng.standard_normal(errors.N_ERROR)
         y_ = np.array(comp(dx, ref).full()).ravel()
-        assert np.linalg.norm(y_[9:]) == pytest.approx(1.0, abs=1e-14)
+        assert np.linalg.norm(y_[ATT]) == pytest.approx(1.0, abs=1e-14)
         assert np.allclose(np.array(err(y_, ref).full()).ravel(), dx, atol=1e-12)
         assert np.allclose(error_of(y_, ref), dx, atol=1e-12)  # the numeric copy
     # a rotation by angle a about body axis b2: the attitude error is (0, a, 0)
     ref = _random_state(rng)
     angle = 1e-3
     dq = np.array([np.cos(angle / 2), 0, np.sin(angle / 2), 0])
-    q = ref[9:]
+    q = ref[ATT]
     prod = np.concatenate([[q[0] * dq[0] - q[1:] @ dq[1:]],
                            q[0] * dq[1:] + dq[0] * q[1:] + np.cross(q[1:], dq[1:])])
-    y_ = np.concatenate([ref[:9], prod])
-    assert np.allclose(error_of(y_, ref)[9:], [0, angle, 0], atol=1e-15)
+    y_ = np.concatenate([ref[:ATT.start], prod])
+    assert np.allclose(error_of(y_, ref)[errors.ATT], [0, angle, 0], atol=1e-15)
 
 
 def test_numeric_rotation_matches_the_model():
     rng = np.random.default_rng(11)
     for _ in range(3):
-        q = _random_state(rng)[9:]
+        q = _random_state(rng)[ATT]
         assert np.allclose(rotation(q), np.array(ca.DM(rotation_matrix(ca.DM(q))).full()),
                            atol=1e-14)
 
@@ -108,7 +112,7 @@ def test_linearization_matches_finite_differences(model, trim85):
     tr = trim85
     y0, u0 = np.asarray(tr.state, float), np.asarray(tr.controls, float)
     a, b = lqr.linearize(model.dynamics, lambda t: (y0, u0), [0.0])
-    x, yr = ca.SX.sym("x", 12), ca.SX.sym("yr", 13)
+    x, yr = ca.SX.sym("x", errors.N_ERROR), ca.SX.sym("yr", len(STATE))
     comp = ca.Function("c", [x, yr], [errors.compose(x, yr)])
     f = lambda y, u: np.array(model.dynamics(y, u).full()).ravel()  # noqa: E731
 
@@ -117,8 +121,8 @@ def test_linearization_matches_finite_differences(model, trim85):
         h = 1e-6
         y = np.array(comp(dx, y0).full()).ravel()
         y1, r1 = y + h * f(y, u0 + du), y0 + h * f(y0, u0)
-        y1[9:] /= np.linalg.norm(y1[9:])
-        r1[9:] /= np.linalg.norm(r1[9:])
+        y1[ATT] /= np.linalg.norm(y1[ATT])
+        r1[ATT] /= np.linalg.norm(r1[ATT])
         return (error_of(y1, r1) - error_of(y, y0)) / h
 
     eps = 1e-5
@@ -136,11 +140,11 @@ def test_trim_lqr_gains_equal_scipys_discrete_are(model, trim85):
     horizon equals the DARE gain of the same discretization (scipy)."""
     tr = trim85
     y0, u0 = np.asarray(tr.state, float), np.asarray(tr.controls, float)
-    speed = y0[0]
+    speed = y0[STATE.index("u")]
 
     def reference(t):  # the trim flown straight ahead: only x moves
         y = y0.copy()
-        y[6] += speed * t
+        y[STATE.index("x")] += speed * t
         return y, u0
 
     ranges = 0.25 * (model.control_upper - model.control_lower)

@@ -16,8 +16,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from supercav_cli.model.rotation import euler_321
+from supercav_cli.model.states import STATE
 
 BOUND_TOL = 1e-6  # scaled units of the NLP (IPOPT relaxes bounds by ~1e-8 of their scale)
+RATE, POS, ATT = STATE.slices("rate", "position", "attitude")
+BODY = slice(STATE.index("u"), STATE.index("r") + 1)  # body velocities, rates
+Z = STATE.index("z")
 
 
 def _where(run):
@@ -85,7 +89,7 @@ def _check_path(run, model, name):
         else:
             limit = model.alpha_p_critical - math.radians(nc.margin_deg)
             assert values[:, 0].max() <= limit + 1e-9, f"{name}: alpha_p above its limit"
-    depth = -states[:, 8]
+    depth = -states[:, Z]
     for bound in mcfg.path:
         if bound.quantity == "depth":
             lo, hi = bound.si()
@@ -98,27 +102,27 @@ def _check_end(run, name):
     sol, mcfg, trim = run.solution, run.maneuver_config, run.trim
     end = sol.states[-1]
     if run.family == "dive":
-        assert abs(-end[8] - run.target) < 1e-5, f"{name}: the plan ends at depth {-end[8]:.6f}"
-        np.testing.assert_allclose(end[0:6], trim.state[0:6], atol=1e-5,
+        assert abs(-end[Z] - run.target) < 1e-5, f"{name}: the plan ends at depth {-end[Z]:.6f}"
+        np.testing.assert_allclose(end[BODY], trim.state[BODY], atol=1e-5,
                                    err_msg=f"{name}: body velocities and rates not at trim")
     elif run.family == "climb":
-        risen = end[8] - sol.states[0][8]  # z up
+        risen = end[Z] - sol.states[0][Z]  # z up
         assert abs(risen - run.target) < 1e-5, f"{name}: the plan climbs {risen:.6f} m"
-        np.testing.assert_allclose(end[0:6], trim.state[0:6], atol=1e-5,
+        np.testing.assert_allclose(end[BODY], trim.state[BODY], atol=1e-5,
                                    err_msg=f"{name}: body velocities and rates not at trim")
     elif run.family == "turn":
-        psi = [float(euler_321(ca.DM(y[9:13]))[0]) for y in (sol.states[0], end)]
+        psi = [float(euler_321(ca.DM(y[ATT]))[0]) for y in (sol.states[0], end)]
         turned = math.degrees(psi[1] - psi[0])
         assert abs((turned - run.target + 180) % 360 - 180) < 1e-4, \
             f"{name}: the plan turns by {turned:.5f} deg"
-        np.testing.assert_allclose(end[3:6], 0.0, atol=1e-5,
+        np.testing.assert_allclose(end[RATE], 0.0, atol=1e-5,
                                    err_msg=f"{name}: the body rates do not end at zero")
     elif run.family == "track":
         a = math.radians(run.target)
         cfg = mcfg.track
         target = (cfg.distance + cfg.target_speed * sol.t_final) * np.array(
             [math.cos(a), -math.sin(a), 0.0])
-        miss = np.linalg.norm(end[6:9] - target)
+        miss = np.linalg.norm(end[POS] - target)
         assert miss <= cfg.target_radius - cfg.plan_margin + 1e-6, \
             f"{name}: the plan ends {miss:.4f} m from the target"
 

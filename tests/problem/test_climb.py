@@ -9,11 +9,15 @@ import numpy as np
 import pytest
 
 from supercav_cli import api
+from supercav_cli.model.states import STATE
 
 from helpers.checks import check_run
 from helpers.cli import run_cli
 
 pytestmark = pytest.mark.slow
+
+ATT = STATE.slices("attitude")
+Z = STATE.index("z")
 
 
 @pytest.fixture(scope="module")
@@ -28,8 +32,8 @@ def test_climbs_end_trimmed_at_height_and_fly(setup):
     for run in runs:
         check_run(run, model)  # bounds, rows, rates, no contact, the climbed height, flight
         sol = run.solution
-        assert sol.states[-1, 8] - sol.states[0, 8] == pytest.approx(run.target, abs=1e-5)
-        np.testing.assert_allclose(sol.states[-1, 9:13], tr.state[9:13], atol=1e-5)
+        assert sol.states[-1, Z] - sol.states[0, Z] == pytest.approx(run.target, abs=1e-5)
+        np.testing.assert_allclose(sol.states[-1, ATT], tr.state[ATT], atol=1e-5)
     # gravity works against a climb and for a dive: the same height change takes longer up
     # (measured 1.918 s against 1.903 s at 20 m; the solver tolerance is ~1e-6 s)
     dive, dsrc = api.load_maneuver("dive")
@@ -39,7 +43,7 @@ def test_climbs_end_trimmed_at_height_and_fly(setup):
         (up.solution.t_final, down.solution.t_final)
     # a climb pitches the nose up first: the vertical speed (z up) is positive throughout
     # the middle of the maneuver, and the path never goes below the start
-    z = up.solution.states[:, 8]
+    z = up.solution.states[:, Z]
     assert z.min() > z[0] - 0.05 and z.max() <= z[-1] + 0.05, (z.min(), z.max())
 
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from supercav_cli import api
+from supercav_cli.model.states import STATE
 from supercav_cli.model.vehicle import trajectory_outputs
 
 from helpers.checks import check_run, fly_scipy
@@ -19,6 +20,8 @@ from helpers.cli import digest, maneuver_file, run_cli
 # pinned from the shipped report in test_pinned.py)
 DEPTHS = [5.0, 20.0, 50.0]
 T_MAX = 33000.0
+BODY = slice(STATE.index("u"), STATE.index("r") + 1)  # body velocities, rates
+ATT = STATE.slices("attitude")
 
 
 @pytest.fixture(scope="module")
@@ -51,9 +54,9 @@ def test_free_dives_converge_end_in_trim_at_depth_and_fly(setup, free_dives):
         sol = run.solution
         end = sol.states[-1]
         # body velocities and rates back to trim, attitude back to the trim attitude
-        np.testing.assert_allclose(end[0:6], tr.state[0:6], atol=1e-6)
-        np.testing.assert_allclose(end[9:13], tr.state[9:13], atol=1e-5)
-        assert -end[8] == pytest.approx(run.target, abs=1e-6)  # depth = -z
+        np.testing.assert_allclose(end[BODY], tr.state[BODY], atol=1e-6)
+        np.testing.assert_allclose(end[ATT], tr.state[ATT], atol=1e-5)
+        assert -end[STATE.index("z")] == pytest.approx(run.target, abs=1e-6)  # depth = -z
         # the start is the trim state, the controls start and end at trim (continuous
         # actuators: the first and last control values)
         np.testing.assert_allclose(sol.states[0], tr.state, rtol=1e-7, atol=2e-6)
@@ -97,7 +100,7 @@ def test_thrust_and_cavitator_ride_their_rate_bounds(setup, free_dives):
         assert rates[:, i].max() == pytest.approx(bound, rel=1e-3), (name, bound)
 
 
-LATERAL = [1, 3, 5, 7, 10, 12]  # v p r y q1 q3
+LATERAL = list(STATE.indices("v", "p", "r", "y", "q1", "q3"))
 
 
 def test_planar_dive_stays_in_the_vertical_plane(setup, free_dives):

@@ -12,10 +12,12 @@ import pytest
 
 from supercav_cli import api
 from supercav_cli.families.track import target_path
+from supercav_cli.model.states import STATE
 
 from helpers.checks import check_run
 
 ANGLES = [10.0, 30.0]  # the first chain of the shipped sweep
+POS = STATE.slices("position")
 pytestmark = pytest.mark.slow
 
 
@@ -37,15 +39,15 @@ def test_intercepts_converge_inside_the_target_sphere(intercepts):
         target_end = (1000.0 + 12.0 * sol.t_final) * np.array([np.cos(a), -np.sin(a), 0.0])
         np.testing.assert_allclose(target_path(mcfg.track, run.target, [sol.t_final])[0],
                                    target_end)
-        miss = np.linalg.norm(sol.states[-1, 6:9] - target_end)
-        flown = np.linalg.norm(run.verification.states[-1, 6:9] - target_end)
+        miss = np.linalg.norm(sol.states[-1, POS] - target_end)
+        flown = np.linalg.norm(run.verification.states[-1, POS] - target_end)
         print(f"angle {run.target:5.0f} deg: T {sol.t_final:.3f} s, planned miss {miss:.4f} m,"
               f" flown miss {flown:.4f} m, flown error {run.verification.max_position_error:.3f} m")
         # the plan aims 0.25 m inside the sphere (track.plan_margin); the flight ends inside
         # the sphere and within 0.5 m of the plan
         assert miss <= 1.75 + 1e-6
         assert flown <= 2.0
-        assert np.linalg.norm(run.verification.states[-1, 6:9] - sol.states[-1, 6:9]) <= 0.5
+        assert np.linalg.norm(run.verification.states[-1, POS] - sol.states[-1, POS]) <= 0.5
 
 
 def test_intercept_time_grows_with_angle(intercepts):

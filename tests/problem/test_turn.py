@@ -11,11 +11,13 @@ import numpy as np
 import pytest
 
 from supercav_cli import api
+from supercav_cli.model.states import STATE
 from supercav_cli.model.vehicle import trajectory_outputs
 
 from helpers.checks import check_run, fly_scipy
 
 HEADINGS = [10.0, 20.0, 30.0]  # each solution seeds the next, as in the shipped sweep
+VEL, RATE, ATT = STATE.slices("velocity", "rate", "attitude")
 pytestmark = pytest.mark.slow
 
 
@@ -38,8 +40,8 @@ def test_turn_family_converges_and_ends_trimmed_on_new_heading(turns):
     for run in runs:
         check_run(run, model)  # bounds, rows, rates, no contact, depth band, end, the flight
         end = run.solution.states[-1]
-        np.testing.assert_allclose(end[0:3], tr.state[0:3], atol=2e-6)  # same body velocity
-        np.testing.assert_allclose(end[3:6], 0.0, atol=1e-6)  # no rotation
+        np.testing.assert_allclose(end[VEL], tr.state[VEL], atol=2e-6)  # same body velocity
+        np.testing.assert_allclose(end[RATE], 0.0, atol=1e-6)  # no rotation
         out = outputs(model, run)["outputs"]
         turned = math.degrees(out["psi"][-1] - out["psi"][0])
         assert (turned - run.target + 180) % 360 - 180 == pytest.approx(0.0, abs=1e-4)
@@ -47,7 +49,7 @@ def test_turn_family_converges_and_ends_trimmed_on_new_heading(turns):
         assert out["phi"][-1] == pytest.approx(0.0, abs=1e-5)  # wings level again
         np.testing.assert_allclose(run.solution.controls[-1], tr.controls, rtol=1e-6, atol=1e-6)
         # speed in the horizontal plane on the new heading: inertial velocity (V cos, V sin, 0)
-        q0, q1, q2, q3 = end[9:13]
+        q0, q1, q2, q3 = end[ATT]
         rot = np.array([[q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 - q0 * q3),
                          2 * (q1 * q3 + q0 * q2)],
                         [2 * (q1 * q2 + q0 * q3), q0**2 - q1**2 + q2**2 - q3**2,
@@ -56,7 +58,7 @@ def test_turn_family_converges_and_ends_trimmed_on_new_heading(turns):
                          q0**2 - q1**2 - q2**2 + q3**2]])
         h = math.radians(run.target)
         # Radau does not conserve |q| exactly, and R(q) scales with |q|^2: relative 1e-5
-        np.testing.assert_allclose(rot @ end[0:3], [85 * math.cos(h), 85 * math.sin(h), 0.0],
+        np.testing.assert_allclose(rot @ end[VEL], [85 * math.cos(h), 85 * math.sin(h), 0.0],
                                    rtol=1e-5, atol=1e-4)
 
 

@@ -15,6 +15,7 @@ import pytest
 import yaml
 
 from supercav_cli import api
+from supercav_cli.model.states import STATE
 from supercav_cli.solve import diagnostics
 
 from helpers.cli import digest, maneuver_file, run_cli
@@ -114,7 +115,8 @@ def test_nan_in_dynamics_is_located(setup):
 
     y, u = ca.MX.sym("y", model.n_states), ca.MX.sym("u", model.n_controls)
     f = model.dynamics(y, u)
-    broken = ca.vertcat(f[:2], f[2] + 1e-12 * ca.sqrt(2.0 + y[8]), f[3:])
+    w, z = STATE.indices("w", "z")
+    broken = ca.vertcat(f[:w], f[w] + 1e-12 * ca.sqrt(2.0 + y[z]), f[w + 1:])
     fake = Broken()
     fake.__dict__["dynamics"] = ca.Function("dynamics", [y, u], [broken])
     exc = failed(setup, model=fake, **{"grid.intervals": 20, "continuation.intervals": 20,

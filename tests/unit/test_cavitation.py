@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from helpers.scopes import shared
 
-from supercav_cli.config import load_model_config
+from supercav_cli.config.loader import load_model_config
 from supercav_cli.config.physics import build_model
 from supercav_cli.model import cavitation as cav
 from supercav_cli.model.states import STATE

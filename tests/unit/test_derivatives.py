@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from supercav_cli.model.rotation import quaternion_from_euler_321
+from supercav_cli.model.states import STATE
 from supercav_cli.config.physics import build_model
 from helpers.scopes import shared
 
@@ -21,6 +22,7 @@ from helpers.scopes import shared
 STEP_SCALE = np.array([100, 10, 10, 1, 1, 1, 100, 100, 100, 1, 1, 1, 1,
                        1e4, 0.1, 0.1, 0.1, 0.1], float)
 REL_STEP = 1e-4
+RATE, POS, ATT = STATE.slices("rate", "position", "attitude")
 TOLERANCE = 1e-5
 FLOOR = 1e-6  # entries below FLOOR * (largest entry of their row) are compared absolutely
 
@@ -49,15 +51,15 @@ def test_linear_config_selects_linear_coefficients(linear_model, model):
 def perturbed_state(trim, contact):
     """Trim perturbed: sideslip, extra incidence, non-zero rates, attitude and position."""
     y = trim.state.copy()
-    y[1] += 1.0  # sideslip ~0.67 deg
-    y[2] += 0.3
-    y[3:6] = [0.5, 0.05, -0.03]  # roll, pitch, yaw rates, rad/s
-    y[6:9] = [10.0, -3.0, -7.0]
+    y[STATE.index("v")] += 1.0  # sideslip ~0.67 deg
+    y[STATE.index("w")] += 0.3
+    y[RATE] = [0.5, 0.05, -0.03]  # roll, pitch, yaw rates, rad/s
+    y[POS] = [10.0, -3.0, -7.0]
     if contact:
         # incidence ~2.3 deg > critical 1.71 deg: the transom planes on the cavity wall
-        y[2] = 85.0 * math.tan(math.radians(2.3))
-        y[3:6] = [0.2, 0.02, -0.01]
-    y[9:13] = np.array(quaternion_from_euler_321(0.2, 0.03, 0.1).full()).ravel()
+        y[STATE.index("w")] = 85.0 * math.tan(math.radians(2.3))
+        y[RATE] = [0.2, 0.02, -0.01]
+    y[ATT] = np.array(quaternion_from_euler_321(0.2, 0.03, 0.1).full()).ravel()
     u = trim.controls.copy()
     u[3], u[4] = 0.02, -0.01  # rudders
     return y, u

@@ -5,11 +5,13 @@ tail's cavity section only after the advection delay (docs/cavity-physics.md, se
 import casadi as ca
 import numpy as np
 
+from supercav_cli.model.vehicle import MEMORY
 from supercav_cli.problem.trajectory import Trajectory
 from supercav_cli.solve.flight_memory import MemorySimulator
 from supercav_cli.solve.verify import Simulator, fly
 
 T_FINAL, T_STEP, STEP = 0.3, 0.05, np.radians(2.0)
+V_N = MEMORY.slices("v_N")  # the cavitator's velocity in the memory quantities
 
 
 def plan(model, trim, step=STEP):
@@ -71,13 +73,13 @@ def test_a_cavitator_step_reaches_the_tail_section_after_the_delay(delayed_model
     for t in (T_STEP + 0.3 * tau, T_STEP + 0.9 * tau):  # the section was formed before the step
         rel = tail_memory(t)
         y_still = still[np.argmin(np.abs(times - t))]
-        assert np.allclose(rel[3:6], np.array(m.memory.quantities(
-            y_still, trim85.controls).full()).ravel()[3:6], atol=1e-6)
+        assert np.allclose(rel[V_N], np.array(m.memory.quantities(
+            y_still, trim85.controls).full()).ravel()[V_N], atol=1e-6)
     later = tail_memory(T_STEP + tau + 0.05)
-    v_trim = np.array(m.memory.quantities(trim85.state, trim85.controls).full()).ravel()[3:6]
-    assert np.abs(later[3:6] - v_trim).max() > 1e-3
+    v_trim = np.array(m.memory.quantities(trim85.state, trim85.controls).full()).ravel()[V_N]
+    assert np.abs(later[V_N] - v_trim).max() > 1e-3
     # the quasi-steady axis: the present cavitator velocity has turned 10 ms after the step
     k = np.argmin(np.abs(times - (T_STEP + 0.01)))
     now = np.array(m.memory.quantities(flown[k], p.controls_at([times[k] / T_FINAL])[0])
-                   .full()).ravel()[3:6]
+                   .full()).ravel()[V_N]
     assert np.abs(now - v_trim).max() > 1e-3

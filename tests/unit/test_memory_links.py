@@ -13,6 +13,7 @@ import pytest
 from supercav_cli import api
 from supercav_cli.model.memory import memory_inputs, trajectory_history
 from supercav_cli.model.states import STATE
+from supercav_cli.model.vehicle import MEMORY
 from supercav_cli.solve.memory import HISTORY, MAP_SLACK, MEMORY_PREFIX, link_map, map_fits
 from supercav_cli.solve.mesh import Mesh
 from supercav_cli.solve.transcription import TranscribedProblem
@@ -28,7 +29,8 @@ Z = np.poly1d([-0.3, 0.5, 0.0, 0.0])
 U = np.poly1d([1.5, -3.0, 4.0, 85.0])
 W = np.poly1d([0.7, 0.0, 0.2, 1.0])
 N_CONTROLS = 5  # thrust, cavitator, elevator, rudder_2, rudder_4 (the default model)
-M_SCALE = np.array([100.0, 100.0, 100.0, 100.0, 100.0, 100.0, 0.02])
+M_SCALE = np.array(MEMORY.scales)
+R_N, V_N = MEMORY.slices("r_N", "v_N")  # in the memory quantities
 
 
 @pytest.fixture(scope=shared("module"))
@@ -69,7 +71,7 @@ def expected_links(model, points):
         m = cavitator_at(np.maximum(t_q, 0.0), x_n)
         before = t_q < 0
         m[before] = start
-        m[before, 0:3] += t_q[before, None] * start[3:6]
+        m[before, R_N] += t_q[before, None] * start[V_N]
         parts.append(m)
     return np.hstack(parts), t - lengths[1] / speed
 
@@ -114,7 +116,7 @@ def test_link_rows_vanish_at_the_delayed_values_worked_out_by_hand(delayed_dive,
         if name.startswith(MEMORY_PREFIX):
             assert set(np.round(times, 12)) <= set(np.round(tp.points, 12))
             assert len(times) % 7 == 0 and np.all(states_of_rows == -1)
-            assert np.all(times.reshape(-1, 7) == times.reshape(-1, 7)[:, :1])
+            assert np.all(times.reshape(-1, len(MEMORY)) == times.reshape(-1, len(MEMORY))[:, :1])
     assert sum(len(t) for n, (t, _) in tp.row_info.items() if n.startswith(MEMORY_PREFIX)) == \
         14 * len(tp.points)
     # pack's own links (the default) are those values
@@ -142,7 +144,7 @@ def test_the_quasi_steady_past_misses_the_delayed_values_by_the_motion_since(del
     x = tp.pack(T_FINAL, states.T, controls_for(tp),
                 links=(np.hstack([now, now]) / np.tile(M_SCALE, 2)).ravel())
     transom = np.concatenate([r for n, r in link_rows(tp, x).items() if "_s1_" in n])
-    x_rows = np.abs(transom.reshape(-1, 7)[:, 0])
+    x_rows = np.abs(transom.reshape(-1, len(MEMORY))[:, MEMORY.index("x_N")])
     delay = (delayed_model.geometry.r_cavitator[0] - delayed_model.geometry.r_transom[0]) / 85.0
     assert x_rows.min() > 0.8 * 85.0 * delay / 100 and x_rows.max() < 1.2 * 88.0 * delay / 100
 
@@ -180,7 +182,7 @@ def test_blend_zero_is_the_quasi_steady_problem_whatever_the_links(delayed_dive,
     for length in (x_n - delayed_model.fins[0].root[0],
                    x_n - delayed_model.geometry.r_transom[0]):
         m = now.copy()
-        m[:, 0:3] -= now[:, 3:6] * (length / speed)[:, None]
+        m[:, R_N] -= now[:, V_N] * (length / speed)[:, None]
         straight.append(m)
     x[tp.layout.link_start:] = (np.hstack(straight) / np.tile(M_SCALE, 2)).ravel()
     for blend in (0.5, 1.0):

@@ -15,6 +15,7 @@ import pytest
 
 from supercav_cli.model import fins
 from supercav_cli.model.rotation import quaternion_from_euler_321
+from supercav_cli.model.states import STATE
 from helpers.scopes import shared
 
 # a state far from trim: sideslip and heave, all three rates, rolled, pitched and yawed
@@ -22,6 +23,7 @@ V = np.array([84.0, 3.0, -2.5])
 OMEGA = np.array([0.8, -0.35, 0.45])
 EULER = (0.3, 0.12, -0.25)  # psi, theta, phi (3-2-1), rad
 CONTROLS = np.array([25000.0, 0.03, -0.04, 0.05, -0.02])  # thrust, cavitator, elevator, rudders
+VEL, RATE, POS, ATT = STATE.slices("velocity", "rate", "position", "attitude")
 
 
 def quaternion(euler):
@@ -53,14 +55,14 @@ def test_translational_and_rotational_rows_are_newton_euler(model_config, model,
     v_dot = force / mass - np.cross(OMEGA, V)  # the Coriolis term of a rotating frame
     omega_dot = np.linalg.solve(inertia, moment - np.cross(OMEGA, inertia @ OMEGA))
     ydot = np.array(model.dynamics(y, u).full()).ravel()
-    np.testing.assert_allclose(ydot[0:3], v_dot, rtol=1e-10, atol=1e-9,
+    np.testing.assert_allclose(ydot[VEL], v_dot, rtol=1e-10, atol=1e-9,
                                err_msg="v' is not sum F / m - omega x v")
-    np.testing.assert_allclose(ydot[3:6], omega_dot, rtol=1e-10, atol=1e-9,
+    np.testing.assert_allclose(ydot[RATE], omega_dot, rtol=1e-10, atol=1e-9,
                                err_msg="omega' is not J^-1 (sum M - omega x J omega)")
     # the Coriolis and gyroscopic terms matter here: without them the rows are far off
     assert np.linalg.norm(np.cross(OMEGA, V)) > 30.0
-    assert np.linalg.norm(ydot[0:3] - force / mass) > 30.0
-    np.testing.assert_allclose(ydot[6:9], rotation(y[9:13]) @ V, rtol=1e-12, atol=1e-10,
+    assert np.linalg.norm(ydot[VEL] - force / mass) > 30.0
+    np.testing.assert_allclose(ydot[POS], rotation(y[ATT]) @ V, rtol=1e-12, atol=1e-10,
                                err_msg="r' is not R(q) v")
 
 
@@ -68,7 +70,7 @@ def test_gravity_and_thrust_at_the_rotated_state(model_config, model, point):
     y, u, ev = point
     names = model.component_names
     mg = model_config.vehicle.mass * model_config.environment.gravity
-    gravity = rotation(y[9:13]).T @ np.array([0.0, 0.0, -mg])
+    gravity = rotation(y[ATT]).T @ np.array([0.0, 0.0, -mg])
     np.testing.assert_allclose(ev["forces"][names.index("gravity")], gravity, rtol=1e-12,
                                atol=1e-9, err_msg="gravity is not R(q)^T (0, 0, -m g)")
     np.testing.assert_allclose(ev["moments"][names.index("gravity")], 0.0, atol=1e-12)
@@ -185,7 +187,6 @@ def _params(model_config, **vehicle):
 
 
 def test_model_keeps_its_parameters_and_names(model_config):
-    from supercav_cli.model.states import STATE
     from supercav_cli.model.vehicle import VehicleModel
 
     params = _params(model_config)
@@ -229,10 +230,10 @@ def test_planing_acts_only_in_contact_and_only_when_enabled(model_config, viscou
     from supercav_cli.model.params import PlaningParams
     from supercav_cli.model.vehicle import VehicleModel
 
-    y = np.zeros(13)
+    y = np.zeros(len(STATE))
     a = math.radians(2.5)
-    y[0:3] = [85.0 * math.cos(a), 0.0, 85.0 * math.sin(a)]  # w > 0: flow from below
-    y[9] = 1.0
+    y[VEL] = [85.0 * math.cos(a), 0.0, 85.0 * math.sin(a)]  # w > 0: flow from below
+    y[STATE.index("q0")] = 1.0
     u = np.array([17000.0, 0.0, 0.0, 0.0, 0.0])
     on = VehicleModel(_params(model_config, planing=PlaningParams(True, viscous, 1e-3, 1.0)))
     off = VehicleModel(_params(model_config, planing=PlaningParams(False, viscous, 1e-3, 1.0)))

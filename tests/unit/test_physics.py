@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from supercav_cli.model import cavity, fins, planing, smooth
+from supercav_cli.model.states import STATE
 from supercav_cli.model.cavitator import cavitator_force, cavitator_incidence
 from supercav_cli.model.rotation import (euler_321, quaternion_from_euler_321, quaternion_rate,
                                          rotate, rotation_matrices, rotation_matrix)
@@ -144,6 +145,7 @@ def test_cavitator_force_in_model_uses_cavitator_velocity(model):
 
 # ================================================================== gravity, thrust (spec 2)
 MG = MASS * G  # 150 * 9.81 = 1471.5 N
+POS, ATT = STATE.slices("position", "attitude")
 
 
 @pytest.mark.parametrize("euler, expected", [
@@ -192,11 +194,11 @@ def test_kinematics_in_dynamics(model):
     omega = np.array([0.2, -0.1, 0.3])
     y = state(v=(85.0, 0.0, 0.0), omega=omega, euler=(0.0, th, 0.0))
     ydot = num(model.dynamics(y, np.zeros(model.n_controls)))
-    np.testing.assert_allclose(ydot[6:9], [85 * math.cos(th), 0.0, -85 * math.sin(th)],
+    np.testing.assert_allclose(ydot[POS], [85 * math.cos(th), 0.0, -85 * math.sin(th)],
                                atol=1e-12)
-    q0, q = y[9], y[10:13]
+    q0, q = y[STATE.index("q0")], y[STATE.slices("quaternion_vector")]
     qdot = 0.5 * np.concatenate([[-q @ omega], q0 * omega + np.cross(q, omega)])
-    np.testing.assert_allclose(ydot[9:13], qdot, atol=1e-14)
+    np.testing.assert_allclose(ydot[ATT], qdot, atol=1e-14)
 
 
 # ================================================================== fin immersion (spec 5)

@@ -14,10 +14,13 @@ import pytest
 
 from supercav_cli import api
 from supercav_cli.model.rotation import rotation_matrix
+from supercav_cli.model.states import STATE
 from supercav_cli.problem.trim import TrimNotFound
 from helpers.scopes import shared
 
 MG = 150.0 * 9.81  # 1471.5 N
+VEL, RATE, ATT = STATE.slices("velocity", "rate", "attitude")
+BODY = slice(STATE.index("u"), STATE.index("r") + 1)  # body velocities, rates
 CAVITATOR_DRAG_0 = 0.5 * 1025.0 * math.pi * 0.07**2 / 4 * 0.82 * 1.02 * 85.0**2  # 11918.8 N
 FINS = ("fin_1", "fin_2", "fin_3", "fin_4")
 
@@ -42,15 +45,15 @@ def test_trim_residuals(model, trim85):
     assert np.abs(sum(forces.values())).max() < 1e-6
     assert np.abs(sum(moments.values())).max() < 1e-6
     ydot = np.array(model.dynamics(trim85.state, trim85.controls).full()).ravel()
-    assert np.abs(ydot[0:6]).max() < 1e-8  # body accelerations, m/s^2 and rad/s^2
+    assert np.abs(ydot[BODY]).max() < 1e-8  # body accelerations, m/s^2 and rad/s^2
 
 
 def test_trim_is_level_flight_at_85(model, trim85):
     y = trim85.state
-    assert np.linalg.norm(y[0:3]) == pytest.approx(85.0, rel=1e-12)
-    np.testing.assert_allclose(y[3:6], 0.0, atol=1e-15)  # no rates
-    np.testing.assert_allclose(rot(y[9:13]) @ y[0:3], [85.0, 0.0, 0.0], atol=1e-10)
-    assert np.linalg.norm(y[9:13]) == pytest.approx(1.0, abs=1e-14)
+    assert np.linalg.norm(y[VEL]) == pytest.approx(85.0, rel=1e-12)
+    np.testing.assert_allclose(y[RATE], 0.0, atol=1e-15)  # no rates
+    np.testing.assert_allclose(rot(y[ATT]) @ y[VEL], [85.0, 0.0, 0.0], atol=1e-10)
+    assert np.linalg.norm(y[ATT]) == pytest.approx(1.0, abs=1e-14)
     assert abs(trim85.pitch) < math.radians(15.0)  # the default trim.max_pitch_deg
     lo, hi = model.control_lower, model.control_upper
     assert np.all(trim85.controls >= lo - 1e-9) and np.all(trim85.controls <= hi + 1e-9)
@@ -58,7 +61,7 @@ def test_trim_is_level_flight_at_85(model, trim85):
 
 def test_trim_symmetric(model, trim85):
     # a left-right symmetric vehicle in straight flight: no sideslip, roll or rudder
-    assert abs(trim85.state[1]) < 1e-9
+    assert abs(trim85.state[STATE.index("v")]) < 1e-9
     assert abs(trim85.roll) < 1e-9
     u = dict(zip(model.control_names, trim85.controls))
     assert abs(u["rudder_2"]) < 1e-9 and abs(u["rudder_4"]) < 1e-9
@@ -94,7 +97,7 @@ def test_trim_weight_carried_by_cavitator_and_fins(model, trim85):
     assert forces["cavitator"][2] > 0  # the cavitator lifts (positive delta_N)
     # in inertial axes the hydrodynamic forces plus thrust carry exactly the weight
     hydro = forces["cavitator"] + sum(forces[f] for f in FINS) + forces["thrust"]
-    np.testing.assert_allclose(rot(trim85.state[9:13]) @ hydro, [0.0, 0.0, MG], atol=1e-6)
+    np.testing.assert_allclose(rot(trim85.state[ATT]) @ hydro, [0.0, 0.0, MG], atol=1e-6)
 
 
 def test_trim_no_contact(model, trim85):
@@ -108,7 +111,7 @@ def test_trim_does_not_depend_on_heading(model_config, model, trim85):
     other = api.trim(model_config, model, heading=1.0)
     np.testing.assert_allclose(other.controls, trim85.controls, rtol=1e-6, atol=1e-9)
     assert other.pitch == pytest.approx(trim85.pitch, abs=1e-9)
-    np.testing.assert_allclose(rot(other.state[9:13]) @ other.state[0:3],
+    np.testing.assert_allclose(rot(other.state[ATT]) @ other.state[VEL],
                                [85 * math.cos(1.0), 85 * math.sin(1.0), 0.0], atol=1e-10)
 
 
@@ -122,12 +125,12 @@ def test_simulation_from_trim_stays_at_trim(model, trim85):
                         grid, {"reltol": 1e-10, "abstol": 1e-10})
     traj = np.array(sim(x0=trim85.state, p=trim85.controls)["xf"].full())  # (13, len(grid))
     y0 = trim85.state[:, None]
-    vel_drift = np.abs(traj[0:3] - y0[0:3]).max()
-    rate_drift = np.abs(traj[3:6] - y0[3:6]).max()
-    x_drift = np.abs(traj[6] - 85.0 * grid).max()  # x = V t in level flight along e1
-    y_drift = np.abs(traj[7]).max()
-    depth_drift = np.abs(traj[8]).max()
-    quat_drift = np.abs(traj[9:13] - y0[9:13]).max()
+    vel_drift = np.abs(traj[VEL] - y0[VEL]).max()
+    rate_drift = np.abs(traj[RATE] - y0[RATE]).max()
+    x_drift = np.abs(traj[STATE.index("x")] - 85.0 * grid).max()  # x = V t in level flight along e1
+    y_drift = np.abs(traj[STATE.index("y")]).max()
+    depth_drift = np.abs(traj[STATE.index("z")]).max()
+    quat_drift = np.abs(traj[ATT] - y0[ATT]).max()
     print(f"\ntrim drift over {duration:g} s: body velocity {vel_drift:.3e} m/s, rates "
           f"{rate_drift:.3e} rad/s, x - V t {x_drift:.3e} m, y {y_drift:.3e} m, "
           f"depth {depth_drift:.3e} m, quaternion {quat_drift:.3e}")
@@ -163,8 +166,8 @@ def test_every_extra_condition_gives_an_equilibrium(model, trims_by_condition, c
     assert res.success
     assert res.residual_force < 1e-6 and res.residual_moment < 1e-6
     ydot = np.array(model.dynamics(res.state, res.controls).full()).ravel()
-    assert np.abs(ydot[0:6]).max() < 1e-8
-    np.testing.assert_allclose(rot(res.state[9:13]) @ res.state[0:3], [85.0, 0, 0], atol=1e-9)
+    assert np.abs(ydot[BODY]).max() < 1e-8
+    np.testing.assert_allclose(rot(res.state[ATT]) @ res.state[VEL], [85.0, 0, 0], atol=1e-9)
     assert 1.2e4 < res.controls[model.control_index("thrust")] < 1.7e4
 
 
