@@ -1,7 +1,7 @@
 """Library API behind the command line: loading, trim, and the solved maneuver families.
 
 The CLI (cli.py) only parses options, prints and maps exceptions to exit codes; result files
-are written and read by results.py; sweeps run chains of these calls (sweep/). The staged
+are written and read by the results package (supercav_cli/results/); sweeps run chains of these calls (sweep/). The staged
 solve itself (continuation, target solve, refinement, flight check, the delayed-cavity
 fallbacks) is the run layer (supercav_cli/run/); its names are re-exported here, so callers
 need one import.

@@ -427,12 +427,9 @@ class IpoptOptions(Strict):
     final: FinalSolve = FinalSolve()
     # delayed cavity: iterations of IPOPT's limited-memory (L-BFGS) Hessian before the exact
     # one, from the quasi-steady optimum (on a refined mesh: from the coarser mesh's delayed
-    # optimum) (0: the exact Hessian only). Measured on the
-    # ventilated delayed 90 deg intercept: with the exact Hessian IPOPT regularizes it by up
-    # to 100 on every iteration (the fins' force is strongly concave in the position of their
-    # delayed section) and crawls (not converged in 2000 iterations); L-BFGS needs no
-    # regularization and reaches the optimum's neighbourhood in 300, the exact Hessian then
-    # converges from there (run/strategies.py)
+    # optimum) (0: the exact Hessian only). The fins' force is strongly concave in the
+    # position of their delayed section, so the exact Hessian needs heavy regularization far
+    # from the optimum; L-BFGS does not (run/strategies.py; measured: docs/cavity-physics.md 3.1)
     quasi_newton_first: Count(ge=0, le=100_000) = 300
 
     def ipopt(self):

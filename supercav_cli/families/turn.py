@@ -82,7 +82,7 @@ class Turn(Family):
 
         def adapt(traj, old, new):
             # Two starts, the better optimum is kept: the previous turn stretched in time by
-            # new/old, then as it is (with a bounded budget, see api.EXTRA_START_MAX_ITER).
+            # new/old, then as it is (with a bounded budget, see run.family_solver.EXTRA_START_MAX_ITER).
             # Turns are non-convex: in the 10..180 deg family each start alone fell once into
             # a local optimum 0.4-0.5 s slower than its neighbours (measured).
             stretch = new / old if old > 0 else 1.0

@@ -27,10 +27,10 @@ from supercav_cli.solve.continuation import continuation
 from supercav_cli.solve.trim import solve_trim
 
 
-def trim(cfg, model, heading=0.0):
+def trim(cfg, model, yaw=0.0):
     """Solve the configured trim; raises TrimNotFound."""
     t = cfg.trim
-    return solve_trim(model, t.speed, heading, t.extra_condition, math.radians(t.max_pitch_deg),
+    return solve_trim(model, t.speed, yaw, t.extra_condition, math.radians(t.max_pitch_deg),
                       t.solver.ipopt(), allow_planing=t.planing == "allow")
 
 

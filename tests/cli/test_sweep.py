@@ -77,7 +77,8 @@ def test_the_output_is_rewritten_only_when_a_case_is_new(tmp_path, monkeypatch):
     the whole file (that was 16 % of `supercav report`'s CPU). A new case is appended to a
     copy of the output (a readable sweep file each time); the last merge rewrites the file
     case by case, leaving no space the appends freed."""
-    from supercav_cli.sweep import runner, store
+    from supercav_cli.results import sweep as store
+    from supercav_cli.sweep import runner
 
     found, merge = [], store.merge
 

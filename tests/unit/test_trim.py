@@ -108,7 +108,7 @@ def test_trim_no_contact(model, trim85):
 
 
 def test_trim_does_not_depend_on_heading(model_config, model, trim85):
-    other = api.trim(model_config, model, heading=1.0)
+    other = api.trim(model_config, model, yaw=1.0)
     np.testing.assert_allclose(other.controls, trim85.controls, rtol=1e-6, atol=1e-9)
     assert other.pitch == pytest.approx(trim85.pitch, abs=1e-9)
     np.testing.assert_allclose(rot(other.state[ATT]) @ other.state[VEL],
