@@ -1013,28 +1013,14 @@ def fly(
     controller flies the same worlds. Success is the maneuver's end condition on the flight
     in the truth model; the summary gives the success rate with its 95 % Wilson interval."""
     with handled_errors(json_out, "fly"):
-        import time as time_
-
-        from supercav_cli.config.loader import dump_config, load_scenario
-        from supercav_cli.config.scenario import CONTROLLERS
-        from supercav_cli.errors import ConfigError
-        from supercav_cli.fly import store
-        from supercav_cli.fly.errors import ERROR_NAMES
-        from supercav_cli.fly.study import load_plan, run_study, summary
+        from supercav_cli.config.loader import load_scenario
+        from supercav_cli.fly.study import load_plan
         from supercav_cli.io.files import check_output
-        from supercav_cli.results import fly as fly_file
 
         sc, sc_path = load_scenario(scenario)
-        names = list(dict.fromkeys(controller or ("open-loop", "lqr")))
-        for name in names:
-            if name not in CONTROLLERS:
-                raise ConfigError(f"--controller: unknown controller '{name}' (allowed: "
-                                  f"{', '.join(CONTROLLERS)})")
+        names = _fly_controllers(controller)
         n = sc.runs if runs is None else runs
-        if not 1 <= n <= 100000:
-            raise ConfigError(f"--runs: {n} is outside [1, 100000]")
-        if not 1 <= workers <= 64:
-            raise ConfigError(f"--workers: {workers} is outside [1, 64]")
+        _check_fly_counts(n, workers)
         out = Path(output) if output is not None else Path("outputs") / f"{Path(plan).stem}-fly.h5"
         plan_obj = load_plan(plan)
         check_output(out, overwrite, result_file=True)
@@ -1046,45 +1032,88 @@ def fly(
             from supercav_cli.sweep.runner import dask_client
 
             client = dask_client(scheduler, connect_timeout)
-        scenario_yaml = dump_config(sc, width=80)
-        parts = store.RunParts(out, {"plan": str(Path(plan).resolve()),
-                                     "plan_digest": store.digest(plan),
-                                     "scenario": scenario_yaml, "seed": seed,
-                                     "controllers": names})
-        kept = {k: r for k, r in parts.open(resume).items() if k < n}
-        if kept and not quiet and not json_out:
-            typer.echo(f"resume: {len(kept)} of {n} runs kept from {parts.folder}", err=True)
-        start = time_.perf_counter()
-        finished = list(kept)
+        summaries, wall = _fly_study(plan, plan_obj, out, sc, names, n, seed, workers, client,
+                                     resume, overwrite, tell=not quiet and not json_out)
+        _report_fly(plan, out, sc_path, n, seed, wall, summaries, quiet, json_out)
 
-        def progress(k, result):
-            parts.save(k, result)
-            finished.append(k)
-            if not quiet and not json_out:
-                figures = ", ".join(f"{c} {r.end_value:.3g} {r.extra.get('end_unit', '')}"
-                                    f"{'' if r.success else ' MISSED'}"
-                                    for c, r in result.items())
-                typer.echo(f"[{len(finished)}/{n}] run {k}: {figures}", err=True)
 
-        results = run_study(plan, scenario_yaml, names, n, seed, workers, progress, kept,
-                            client)
-        summaries = {c: summary(rs) for c, rs in results.items()}
-        wall = time_.perf_counter() - start
-        gains = None
-        if {"lqr", "replan"} & set(names):  # the tracker's gains, as the workers made them
-            from supercav_cli.fly.study import tracker_gains
+def _report_fly(plan, out, sc_path, runs, seed, wall, summaries, quiet, json_out):
+    """What `supercav fly` prints at the end: one JSON object, or the summary table."""
+    if json_out:
+        echo_json({"input": str(plan), "output": str(out), "scenario": str(sc_path),
+                   "runs": runs, "seed": seed, "wall_time_s": wall, "controllers": summaries})
+    elif not quiet:
+        typer.echo("\n".join(fly_summary_lines(plan, runs, sc_path.name, wall, summaries)))
+        typer.echo(f"wrote {out}")
 
-            gains = tracker_gains(plan_obj, sc)
-        fly_file.write_study(out, plan, plan_obj, scenario_yaml, seed, results, summaries,
-                             command_line(), overwrite, gains, ERROR_NAMES)
-        parts.remove()  # the output holds every run now
-        if json_out:
-            echo_json({"input": str(plan), "output": str(out), "scenario": str(sc_path),
-                       "runs": n, "seed": seed, "wall_time_s": wall,
-                       "controllers": summaries})
-        elif not quiet:
-            typer.echo("\n".join(fly_summary_lines(plan, n, sc_path.name, wall, summaries)))
-            typer.echo(f"wrote {out}")
+
+def _fly_controllers(controller):
+    """The --controller names, each once in the order given (default: open-loop and lqr)."""
+    from supercav_cli.config.scenario import CONTROLLERS
+    from supercav_cli.errors import ConfigError
+
+    names = list(dict.fromkeys(controller or ("open-loop", "lqr")))
+    for name in names:
+        if name not in CONTROLLERS:
+            raise ConfigError(f"--controller: unknown controller '{name}' (allowed: "
+                              f"{', '.join(CONTROLLERS)})")
+    return names
+
+
+def _check_fly_counts(runs, workers):
+    """--runs and --workers within their ranges."""
+    from supercav_cli.errors import ConfigError
+
+    if not 1 <= runs <= 100000:
+        raise ConfigError(f"--runs: {runs} is outside [1, 100000]")
+    if not 1 <= workers <= 64:
+        raise ConfigError(f"--workers: {workers} is outside [1, 64]")
+
+
+def _fly_study(plan, plan_obj, out, sc, names, runs, seed, workers, client, resume,
+               overwrite, tell):
+    """Fly the study and write it to ``out``: every run saved as a part as it ends (so that
+    --resume keeps it), the parts removed once the output holds them all. ``tell``: the
+    progress on stderr. Returns ({controller: summary}, wall time s)."""
+    from supercav_cli.config.loader import dump_config
+    from supercav_cli.fly import store
+    from supercav_cli.fly.errors import ERROR_NAMES
+    from supercav_cli.fly.study import run_study, summary
+    from supercav_cli.results import fly as fly_file
+
+    scenario_yaml = dump_config(sc, width=80)
+    parts = store.RunParts(out, {"plan": str(Path(plan).resolve()),
+                                 "plan_digest": store.digest(plan),
+                                 "scenario": scenario_yaml, "seed": seed,
+                                 "controllers": names})
+    kept = {k: r for k, r in parts.open(resume).items() if k < runs}
+    if kept and tell:
+        typer.echo(f"resume: {len(kept)} of {runs} runs kept from {parts.folder}", err=True)
+    start = time.perf_counter()
+    finished = list(kept)
+
+    def progress(k, result):
+        parts.save(k, result)
+        finished.append(k)
+        if tell:
+            figures = ", ".join(f"{c} {r.end_value:.3g} {r.extra.get('end_unit', '')}"
+                                f"{'' if r.success else ' MISSED'}"
+                                for c, r in result.items())
+            typer.echo(f"[{len(finished)}/{runs}] run {k}: {figures}", err=True)
+
+    results = run_study(plan, scenario_yaml, names, runs, seed, workers, progress, kept,
+                        client)
+    summaries = {c: summary(rs) for c, rs in results.items()}
+    wall = time.perf_counter() - start
+    gains = None
+    if {"lqr", "replan"} & set(names):  # the tracker's gains, as the workers made them
+        from supercav_cli.fly.study import tracker_gains
+
+        gains = tracker_gains(plan_obj, sc)
+    fly_file.write_study(out, plan, plan_obj, scenario_yaml, seed, results, summaries,
+                         command_line(), overwrite, gains, ERROR_NAMES)
+    parts.remove()  # the output holds every run now
+    return summaries, wall
 
 
 configs_app = typer.Typer(help="List the shipped configs with their descriptions; `configs "

@@ -163,44 +163,65 @@ class TranscribedProblem:
 
     # ------------------------------------------------------------------ blocks
     def _blocks(self):
-        ocp, lay, scheme = self.ocp, self.layout, self.scheme
-        ny, nu = lay.ny, lay.nu  # ny: the local states of a point
-        us = ocp.control_scale
+        """(constraint blocks, cost blocks) of the NLP, in the order of its rows: the links
+        of the delayed inputs, the dynamics defects, the control rates, the links of the
+        copies of T, the terminal, event, path and integral constraints; the costs T^2, the
+        control-rate integral and the running cost. ``p`` is the NLP parameter symbol that
+        every block reads."""
         p = ca.SX.sym("p", self.n_params)
-        p_user = p[:self.n_user_params]
-        w_time, w_rate = self.n_user_params, self.n_user_params + 1
-        ts = self.time_scale
+        ctx = self._block_context(p)
+        constraints = self._memory_link_blocks(ctx, p)
+        constraints += self.scheme.defect_blocks(ctx)
+        rate_rows, rate_cost = self._rate_blocks(p)
+        constraints += rate_rows
+        constraints += self._time_link_blocks(p)
+        constraints += self._terminal_blocks(ctx, p)
+        constraints += self._event_blocks(ctx, p)
+        constraints += self._path_blocks(ctx, p)
+        constraints += self._integral_blocks(ctx, p)
+        costs = [self._time_cost_block(p), rate_cost, *self._running_cost_blocks(ctx, p)]
+        return constraints, costs
 
-        def sym(name, size):
-            return ca.SX.sym(name, size)
-
-        def user_p(f, index):
-            """p for functions that use the problem's parameters; declared YAML constraints
-            take none (an empty input)."""
-            return p_user if f.size1_in(index) == self.n_user_params else \
-                ca.DM.zeros(f.size1_in(index))
-
-        constraints, costs = [], []
+    def _block_context(self, p):
+        """What the scheme needs to write its blocks (schemes/base.py), kept as
+        ``self.context``; with the delayed inputs' links when the problem has a memory."""
+        ocp = self.ocp
         # frozen states are constants of the problem: their dynamics rows would only repeat it
         active = [i for i in range(ocp.n_states) if i not in ocp.frozen_states]
-        ctx = BlockContext(lay, _sx(ocp.dynamics), np.asarray(ocp.state_scale, float),
-                           np.asarray(us, float), ts, active, p, self.eliminated,
-                           self.n_user_params + 2)
+        ctx = BlockContext(self.layout, _sx(ocp.dynamics), np.asarray(ocp.state_scale, float),
+                           np.asarray(ocp.control_scale, float), self.time_scale, active, p,
+                           self.eliminated, self.n_user_params + 2)
         self.context = ctx
         if self.memory_map is not None:
-            ctx.links = Links(ctx, scheme, ocp.memory, self.memory_map, p[self.blend_index])
+            ctx.links = Links(ctx, self.scheme, ocp.memory, self.memory_map,
+                              p[self.blend_index])
             ctx.memory_dynamics = _sx(ocp.memory.dynamics)
-            link_blocks = ctx.links.blocks(Block, p)
-            self._link_blocks = {b.name: b for b in link_blocks}
-            constraints += link_blocks
-        constraints += scheme.defect_blocks(ctx)
+        return ctx
 
-        # ---- control rates and the rate cost, one block per pair of control values:
-        # du_j = u[next] - (a u[prev] + (1 - a) u_before) over dt_j T (controls.RatePairs)
+    def _user_p(self, f, index, p):
+        """The p input ``index`` of a problem function: the problem's parameters for the
+        functions that use them; declared YAML constraints take none (an empty input)."""
+        n = f.size1_in(index)
+        return p[:self.n_user_params] if n == self.n_user_params else ca.DM.zeros(n)
+
+    def _memory_link_blocks(self, ctx, p):
+        """The rows that tie the memory unknowns to the delayed inputs (solve/memory.py);
+        none without a memory."""
+        if ctx.links is None:
+            return []
+        link_blocks = ctx.links.blocks(Block, p)
+        self._link_blocks = {b.name: b for b in link_blocks}
+        return link_blocks
+
+    def _rate_blocks(self, p):
+        """(the rate bound rows of the rated controls, the rate cost block): one block per
+        pair of control values, du_j = u[next] - (a u[prev] + (1 - a) u_before) over dt_j T
+        (controls.RatePairs). Keeps ``self.rated`` and ``self.rate_pairs``."""
+        ocp, lay = self.ocp, self.layout
+        nu, us, ts = lay.nu, ocp.control_scale, self.time_scale
         pairs = self.control_layout.rate_pairs(self.mesh, ocp.control_before, nu)
-        m = len(pairs.dt)
-        t_s = sym("T", 1)
-        up_s, un_s, c = sym("u_prev", nu), sym("u_next", nu), sym("c", 2 + nu)
+        t_s = ca.SX.sym("T", 1)
+        up_s, un_s, c = ca.SX.sym("u_prev", nu), ca.SX.sym("u_next", nu), ca.SX.sym("c", 2 + nu)
         hm, weight_prev, u_before = c[0], c[1], c[2:]
         du = un_s * us - (weight_prev * up_s * us + (1 - weight_prev) * u_before)
         dt = t_s * ts * hm
@@ -212,83 +233,117 @@ class TranscribedProblem:
         change_times = np.asarray(self.control_knots, float)[pairs.next]
         rated = [i for i in range(nu) if np.isfinite(ocp.control_rate[i])]
         self.rated = rated
+        rows = []
         if rated:
             rate = ca.DM(np.asarray(ocp.control_rate, float)[rated])
             scale = ca.DM(us[rated])
-            for side, rows in (("rate_upper", du[rated] - rate * dt),
-                               ("rate_lower", du[rated] + rate * dt)):
-                block = Block(side, ca.Function(side, [z, c, p], [rows / scale]), index, data)
+            for side, bound_rows in (("rate_upper", du[rated] - rate * dt),
+                                     ("rate_lower", du[rated] + rate * dt)):
+                block = Block(side, ca.Function(side, [z, c, p], [bound_rows / scale]), index,
+                              data)
                 block.row_times = np.repeat(change_times, len(rated))
-                block.row_states = np.tile(rated, m)  # here: the control of the row
-                constraints.append(block)
+                block.row_states = np.tile(rated, len(pairs.dt))  # here: the control of the row
+                rows.append(block)
         self.rate_pairs = pairs
         # integral of normalized rates squared: sum_k w . (du_k / range)^2 / dt_k
         du_n = du / ca.DM(ocp.rate_normalization)
         rate_term = ca.dot(ca.DM(ocp.rate_weights), du_n**2) / dt
-        costs.append(Block("rate_cost", ca.Function("rate_cost", [z, c, p], [rate_term]),
-                           index, data, weight=w_rate))
-        zt = sym("T", 1)
-        last_t = lay.t([self.mesh.n - 1])
-        costs.insert(0, Block("time_cost", ca.Function("time_cost", [zt, sym("c", 0), p],
-                                                       [(zt * ts)**2]),
-                              last_t[:, None], np.zeros((0, 1)), weight=w_time))
-        if lay.n_time > 1:  # the copies of T are one unknown: T_k+1 - T_k = 0
-            ta, tb = sym("Ta", 1), sym("Tb", 1)
-            n = self.mesh.n
-            block = Block("time_link", ca.Function("time_link", [ca.vertcat(ta, tb),
-                                                                 sym("c", 0), p], [tb - ta]),
-                          np.vstack([np.arange(n - 1), np.arange(1, n)]),
-                          np.zeros((0, n - 1)))
-            block.row_times = self.nodes[1:-1]
-            block.row_states = np.full(n - 1, -1)
-            constraints.append(block)
+        cost = Block("rate_cost", ca.Function("rate_cost", [z, c, p], [rate_term]), index, data,
+                     weight=self.n_user_params + 1)
+        return rows, cost
 
-        # ---- terminal constraints on (y(T), the control at T, T, p)
-        last = self.layout.n_points - 1
-        yn_s, u_end = sym("y", ny), sym("u", nu)
+    def _time_cost_block(self, p):
+        """(T scaled back)^2, read from the copy of T of the last interval."""
+        zt = ca.SX.sym("T", 1)
+        last_t = self.layout.t([self.mesh.n - 1])
+        return Block("time_cost", ca.Function("time_cost", [zt, ca.SX.sym("c", 0), p],
+                                              [(zt * self.time_scale)**2]),
+                     last_t[:, None], np.zeros((0, 1)), weight=self.n_user_params)
+
+    def _time_link_blocks(self, p):
+        """The copies of T are one unknown: T_k+1 - T_k = 0 (none with a single T)."""
+        if self.layout.n_time <= 1:
+            return []
+        ta, tb = ca.SX.sym("Ta", 1), ca.SX.sym("Tb", 1)
+        n = self.mesh.n
+        block = Block("time_link", ca.Function("time_link", [ca.vertcat(ta, tb),
+                                                             ca.SX.sym("c", 0), p], [tb - ta]),
+                      np.vstack([np.arange(n - 1), np.arange(1, n)]),
+                      np.zeros((0, n - 1)))
+        block.row_times = self.nodes[1:-1]
+        block.row_states = np.full(n - 1, -1)
+        return [block]
+
+    def _terminal_blocks(self, ctx, p):
+        """The terminal constraints on (y(T), the control at T, T, p)."""
+        lay, us, ts = self.layout, self.ocp.control_scale, self.time_scale
+        t_s, yn_s, u_end = ca.SX.sym("T", 1), ca.SX.sym("y", lay.ny), ca.SX.sym("u", lay.nu)
         z = ca.vertcat(t_s, yn_s, u_end)
-        index = np.concatenate([last_t, lay.y(last), lay.u(self.control_layout.terminal(
-            self.mesh))])[:, None]
-        for con in ocp.terminal:
+        index = np.concatenate([lay.t([self.mesh.n - 1]), lay.y(lay.n_points - 1),
+                                lay.u(self.control_layout.terminal(self.mesh))])[:, None]
+        blocks = []
+        for con in self.ocp.terminal:
             fc = _sx(con.function)
-            out = fc(ctx.state(yn_s), u_end * us, t_s * ts, user_p(fc, 3))
-            constraints.append(Block(con.name, ca.Function(con.name, [z, sym("c", 0), p],
-                                                           [out]), index, np.zeros((0, 1))))
-        # ---- interior events at the node nearest to s
-        for con in ocp.events:
+            out = fc(ctx.state(yn_s), u_end * us, t_s * ts, self._user_p(fc, 3, p))
+            blocks.append(Block(con.name, ca.Function(con.name, [z, ca.SX.sym("c", 0), p],
+                                                      [out]), index, np.zeros((0, 1))))
+        return blocks
+
+    def _event_blocks(self, ctx, p):
+        """The interior events, each on the states at the node nearest to its s."""
+        yn_s = ca.SX.sym("y", self.layout.ny)
+        blocks = []
+        for con in self.ocp.events:
             k = int(np.argmin(np.abs(self.nodes - con.s)))
             fc = _sx(con.function)
-            out = fc(ctx.state(yn_s), user_p(fc, 1))
-            constraints.append(Block(con.name, ca.Function(con.name, [yn_s, sym("c", 0), p],
-                                                           [out]),
-                                     lay.y(scheme.node_points[k])[:, None], np.zeros((0, 1))))
-        # ---- path constraints at every point, with the control that acts there
+            out = fc(ctx.state(yn_s), self._user_p(fc, 1, p))
+            blocks.append(Block(con.name, ca.Function(con.name, [yn_s, ca.SX.sym("c", 0), p],
+                                                      [out]),
+                                self.layout.y(self.scheme.node_points[k])[:, None],
+                                np.zeros((0, 1))))
+        return blocks
+
+    def _path_blocks(self, ctx, p):
+        """The path constraints at every point, with the control that acts there; those
+        that read the delayed inputs too (the memory's path) from _memory_path_blocks."""
+        lay, ocp = self.layout, self.ocp
         point_index, slot_data, u_fn = self._point_controls(ctx)
-        slots = [sym(f"u{j}", nu) for j in range(self.control_layout.slots)]
+        yn_s = ca.SX.sym("y", lay.ny)
+        slots = [ca.SX.sym(f"u{j}", lay.nu) for j in range(self.control_layout.slots)]
         z = ca.vertcat(yn_s, *slots)
         all_points = np.column_stack([lay.y(k) for k in range(lay.n_points)])
+        blocks = []
         for con in ocp.path:
             if ctx.links is not None and con.name in ocp.memory.path:
-                constraints += self._memory_path_blocks(con, ctx, point_index, slot_data,
-                                                        u_fn, p)
+                blocks += self._memory_path_blocks(con, ctx, point_index, slot_data, u_fn, p)
                 continue
             fc = _sx(con.function)
-            cdat = sym("c", slot_data.shape[0])
-            out = fc(ctx.state(yn_s), u_fn(slots, cdat), user_p(fc, 2))
-            constraints.append(Block(con.name, ca.Function(con.name, [z, cdat, p], [out]),
-                                     np.vstack([all_points, point_index]), slot_data))
-        # ---- integral constraints and the running cost: the scheme's quadrature
-        for con in ocp.integrals:
+            cdat = ca.SX.sym("c", slot_data.shape[0])
+            out = fc(ctx.state(yn_s), u_fn(slots, cdat), self._user_p(fc, 2, p))
+            blocks.append(Block(con.name, ca.Function(con.name, [z, cdat, p], [out]),
+                                np.vstack([all_points, point_index]), slot_data))
+        return blocks
+
+    def _integral_blocks(self, ctx, p):
+        """The integral constraints: the scheme's quadrature of each."""
+        blocks = []
+        for con in self.ocp.integrals:
             fc = _sx(con.function)
-            constraints += scheme.integral_blocks(
-                con.name, lambda y, u, fc=fc: fc(y, u, user_p(fc, 2)), ctx)
-        if ocp.running_cost is not None:
-            fc = _sx(ocp.running_cost)
-            for block in scheme.integral_blocks(
-                    "running_cost", lambda y, u: fc(y, u, user_p(fc, 2)), ctx):
-                block.weight = self.running_weight_index
-                costs.append(block)
-        return constraints, costs
+            blocks += self.scheme.integral_blocks(
+                con.name, lambda y, u, fc=fc: fc(y, u, self._user_p(fc, 2, p)), ctx)
+        return blocks
+
+    def _running_cost_blocks(self, ctx, p):
+        """The running cost (e.g. the ventilation's gas), the scheme's quadrature weighted by
+        its NLP parameter; none without one."""
+        if self.ocp.running_cost is None:
+            return []
+        fc = _sx(self.ocp.running_cost)
+        blocks = self.scheme.integral_blocks(
+            "running_cost", lambda y, u: fc(y, u, self._user_p(fc, 2, p)), ctx)
+        for block in blocks:
+            block.weight = self.running_weight_index
+        return blocks
 
     def _memory_path_blocks(self, con, ctx, point_index, slot_data, u_fn, p):
         """A path constraint that reads the memory unknowns of every point too."""

@@ -62,15 +62,7 @@ def run_chain(sweep_path, chain_index, parts_dir, on_written=None, resolved=None
     names = [(n, v) for n, i, v in sweep.cases() if i == chain_index]
     seed = None
     if skip and seed_from is not None:
-        base = store.read_solution(seed_from[0], seed_from[1], model)
-        if base is not None:
-            previous = names[skip - 1][1]
-            par = sweep.swept()
-            fam_primary = api.family_of(sweep.family).primary
-            if par is fam_primary:
-                seed = (previous, base)
-            else:  # the primary stays; the previous case's swept value is where to go on
-                seed = (mcfg.section_value(), base, previous)
+        seed = _stored_seed(sweep, mcfg, model, seed_from, previous=names[skip - 1][1])
     kept = set(kept)
     names = [(n, v) for n, v in names[skip:] if n not in kept]
     by_value = {v: n for n, v in names}
@@ -107,6 +99,21 @@ def run_chain(sweep_path, chain_index, parts_dir, on_written=None, resolved=None
     except api.ManeuverNotConverged as exc:  # after_failure: stop; kept (flagged)
         write(exc.run)
     return written
+
+
+def _stored_seed(sweep, mcfg, model, seed_from, previous):
+    """The seed of a resumed chain (api.run_family's ``seed``): the stored plan of case
+    ``seed_from`` = (output file, case name), solved at the swept value ``previous``; None
+    when the output does not hold it."""
+    from supercav_cli import api
+
+    base = store.read_solution(seed_from[0], seed_from[1], model)
+    if base is None:
+        return None
+    if sweep.swept() is api.family_of(sweep.family).primary:
+        return (previous, base)
+    # the primary stays; the previous case's swept value is where to go on
+    return (mcfg.section_value(), base, previous)
 
 
 # ------------------------------------------------------------------- progress from the workers
@@ -283,40 +290,16 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
     ``on_resume(text)`` what a resume reuses; ``on_stage(name, text)`` each solver step of
     case ``name``; ``on_case(name, row)`` each case solved by this run, once it is in the
     output (a case kept by --resume is not reported again)."""
-    from supercav_cli.io.files import check_output
-
     sweep, sweep_path = load_sweep(sweep_path)
-    check_sweep(sweep, sweep_path)  # every input error before anything is written
-    check_output(output, True)  # a folder, a non-regular file, an unwritable folder
-    output = Path(output)
-    if output.exists() and not (resume or overwrite):
-        raise OutputError(f"{output}: file exists; pass --resume to complete it or "
-                          f"--overwrite to start again")
+    output = _checked_inputs(sweep, sweep_path, output, resume, overwrite)
     parts_dir = output.with_name(output.name + ".parts")
-    plan = {}
-    if resume:
-        plan = chain_progress(sweep, output, parts_dir)
+    plan = chain_progress(sweep, output, parts_dir) if resume else {}
     client = dask_client(scheduler, dask_timeout) if scheduler else None
     # --overwrite: the old file stays in place until the first new case replaces it, so an
     # interrupted or failing restart does not destroy it for nothing
-    fresh = {"pending": bool(overwrite and not resume and output.exists())}
-    parts_dir.mkdir(parents=True, exist_ok=True)
-    if not resume:
-        for p in parts_dir.glob("case_*.h5"):
-            p.unlink()
-    events = _EventReader(parts_dir)
-    events.remove()  # a killed run's progress is no news
-    tasks, reused = [], []
-    for i, names in sweep.chain_names().items():
-        done, last, kept = plan.get(i, (0, None, []))
-        reused += names[:done] + kept
-        if done + len(kept) < len(names):
-            kwargs = {"resolved": resolved, "skip": done, "kept": kept,
-                      "seed_from": (str(output.resolve()), last) if last else None}
-            # absolute paths: a Dask worker runs in its own folder (it must see this one:
-            # README, "A Dask cluster")
-            tasks.append(((str(Path(sweep_path).resolve()), i, str(parts_dir.resolve())),
-                          kwargs))
+    replace_old = bool(overwrite and not resume and output.exists())
+    events = _prepared_parts_dir(parts_dir, resume)
+    tasks, reused = _chain_tasks(sweep, sweep_path, output, parts_dir, plan, resolved)
     serial = client is None and pool is None and not (workers > 1 and len(tasks) > 1)
     if not serial and (on_case or on_stage):  # the workers tell through the event files
         for _, kwargs in tasks:
@@ -329,97 +312,176 @@ def run_sweep(sweep_path, output, workers=1, scheduler=None, resume=False, overw
                                          min(workers, len(tasks))),
             scheduler=scheduler, values={n: v for n, _, v in sweep.cases()}))
     if resume and on_resume:
-        on_resume(f"resume: {len(reused)} of {len(sweep.cases())} cases stored and kept"
-                  f"{' (' + ', '.join(reused) + ')' if reused else ''}; "
-                  + ("1 chain continues from its last stored case" if len(tasks) == 1 else
-                     f"{len(tasks)} chains continue from their last stored case"))
+        on_resume(_resume_text(sweep, tasks, reused))
     start = time.perf_counter()
-    merged = {"rows": None, "appended": False}
-    finished = []  # cases this run solved, to report once their row is in the output
-    reported = set()  # each once (a Dask chain run again solves its cases again)
+    merger = _OutputMerger(output, sweep, sweep_path, parts_dir, events, command_line, extra,
+                           replace_old, on_case, on_stage)
 
-    def collect(final=False):
-        """Hear the workers' progress, merge, report the cases solved since the last call."""
-        for event in events.read():
-            if "done" in event:
-                finished.append(event["case"])
-            elif on_stage:
-                on_stage(event["case"], event["stage"])
-        rows = merge_parts(final)
-        for name in [n for n in finished if n in rows]:
-            finished.remove(name)
-            if on_case and name not in reported:
-                reported.add(name)
-                on_case(name, rows[name])
-        return rows
-
-    def merge_parts(final):
-        """Merge the parts written since the last call into the output; {case: row} of all.
-        Without a new part the output is not rewritten (the watcher calls this every second:
-        rewriting the whole file each time was 16 % of `supercav report`'s CPU, measured).
-        The parts are appended to a copy of the output; the ``final`` merge rewrites it case
-        by case (store.merge), so the finished file holds no space left by the appends."""
-        new_parts = any(parts_dir.glob("case_*.h5"))
-        compact = final and merged["appended"]
-        if not new_parts and merged["rows"] is not None and not compact:
-            return merged["rows"]
-        if fresh["pending"]:
-            if not new_parts:
-                return {}
-            rows = store.merge(output, sweep, sweep_path, parts_dir, command_line,
-                               ignore_old=True, extra=extra)
-            fresh["pending"] = False
-        else:
-            rows = store.merge(output, sweep, sweep_path, parts_dir, command_line,
-                               extra=extra, append=not final)
-            merged["appended"] = not final
-        merged["rows"] = rows
-        return rows
-
-    lock = threading.Lock()
-    if resume:  # parts a killed run left behind go into the output first
-        collect()
-    # a watcher merges the parts written by whichever process solved them, once a second
-    stop = threading.Event()
-
-    def watch():
-        while not stop.wait(1.0):
-            with lock:
-                collect()
-
-    watcher = threading.Thread(target=watch, daemon=True)
-    watcher.start()
-    try:
+    def run_chains():
         if client is not None:
             _run_dask(client, tasks)
         elif pool is not None:
             _run_pool(pool, tasks, own=False)
         elif not serial:
             _run_pool(new_pool(min(workers, len(tasks))), tasks, own=True)
-        else:
-            def merge_now(name):
-                with lock:
-                    finished.append(name)
-                    collect()
-
+        else:  # merged after each case, in this thread (run_chain's on_written)
             for args, kwargs in tasks:
-                run_chain(*args, on_written=merge_now, on_stage=on_stage, **kwargs)
-        with lock:  # the watcher may be merging too
-            rows = collect(final=True)
+                run_chain(*args, on_written=merger.case_written, on_stage=on_stage, **kwargs)
+
+    rows = _merge_while_running(merger, run_chains, resume)
+    return rows, time.perf_counter() - start
+
+
+def _checked_inputs(sweep, sweep_path, output, resume, overwrite):
+    """Every input error before anything is written: the sweep, and the output (a folder, a
+    non-regular file, an unwritable folder, an existing file without --resume or
+    --overwrite). Returns the output as a Path."""
+    from supercav_cli.io.files import check_output
+
+    check_sweep(sweep, sweep_path)
+    check_output(output, True)
+    output = Path(output)
+    if output.exists() and not (resume or overwrite):
+        raise OutputError(f"{output}: file exists; pass --resume to complete it or "
+                          f"--overwrite to start again")
+    return output
+
+
+def _prepared_parts_dir(parts_dir, resume):
+    """The folder the chains write their parts and events to, created; the parts of an
+    earlier run removed unless resumed, and its events in any case (a killed run's progress
+    is no news). Returns the reader of the new events."""
+    parts_dir.mkdir(parents=True, exist_ok=True)
+    if not resume:
+        for p in parts_dir.glob("case_*.h5"):
+            p.unlink()
+    events = _EventReader(parts_dir)
+    events.remove()
+    return events
+
+
+def _chain_tasks(sweep, sweep_path, output, parts_dir, plan, resolved):
+    """([(run_chain's args, kwargs)] of every chain with cases left to solve, [names of the
+    stored cases kept]); ``plan`` is chain_progress's (empty: nothing stored)."""
+    tasks, reused = [], []
+    for i, names in sweep.chain_names().items():
+        done, last, kept = plan.get(i, (0, None, []))
+        reused += names[:done] + kept
+        if done + len(kept) < len(names):
+            kwargs = {"resolved": resolved, "skip": done, "kept": kept,
+                      "seed_from": (str(output.resolve()), last) if last else None}
+            # absolute paths: a Dask worker runs in its own folder (it must see this one:
+            # README, "A Dask cluster")
+            tasks.append(((str(Path(sweep_path).resolve()), i, str(parts_dir.resolve())),
+                          kwargs))
+    return tasks, reused
+
+
+def _resume_text(sweep, tasks, reused):
+    """What a resume keeps and where its chains go on, in one line."""
+    return (f"resume: {len(reused)} of {len(sweep.cases())} cases stored and kept"
+            f"{' (' + ', '.join(reused) + ')' if reused else ''}; "
+            + ("1 chain continues from its last stored case" if len(tasks) == 1 else
+               f"{len(tasks)} chains continue from their last stored case"))
+
+
+class _OutputMerger:
+    """Merges the part files of the finished cases into the sweep's output and reports the
+    cases: called by the watcher thread once a second and, in a serial sweep, after each
+    case. Hold ``lock`` around ``collect`` while another thread may call it."""
+
+    def __init__(self, output, sweep, sweep_path, parts_dir, events, command_line, extra,
+                 replace_old, on_case, on_stage):
+        self.output, self.sweep, self.sweep_path = output, sweep, sweep_path
+        self.parts_dir, self.events = parts_dir, events
+        self.command_line, self.extra = command_line, extra
+        self.on_case, self.on_stage = on_case, on_stage
+        self.replace_old = replace_old  # the old output is not merged into (--overwrite)
+        self.rows = None  # {case: row} of the output after the last merge
+        self.appended = False  # the output holds appended parts (compacted by the final merge)
+        self.finished = []  # cases this run solved, to report once their row is in the output
+        self.reported = set()  # each once (a Dask chain run again solves its cases again)
+        self.lock = threading.Lock()
+
+    def case_written(self, name):
+        """A serial sweep's chain wrote the part of case ``name``: merge it now."""
+        with self.lock:
+            self.finished.append(name)
+            self.collect()
+
+    def collect(self, final=False):
+        """Hear the workers' progress, merge, report the cases solved since the last call."""
+        for event in self.events.read():
+            if "done" in event:
+                self.finished.append(event["case"])
+            elif self.on_stage:
+                self.on_stage(event["case"], event["stage"])
+        rows = self.merge_parts(final)
+        for name in [n for n in self.finished if n in rows]:
+            self.finished.remove(name)
+            if self.on_case and name not in self.reported:
+                self.reported.add(name)
+                self.on_case(name, rows[name])
+        return rows
+
+    def merge_parts(self, final):
+        """Merge the parts written since the last call into the output; {case: row} of all.
+        Without a new part the output is not rewritten (the watcher calls this every second:
+        rewriting the whole file each time was 16 % of `supercav report`'s CPU, measured).
+        The parts are appended to a copy of the output; the ``final`` merge rewrites it case
+        by case (store.merge), so the finished file holds no space left by the appends."""
+        new_parts = any(self.parts_dir.glob("case_*.h5"))
+        compact = final and self.appended
+        if not new_parts and self.rows is not None and not compact:
+            return self.rows
+        if self.replace_old:
+            if not new_parts:
+                return {}
+            rows = store.merge(self.output, self.sweep, self.sweep_path, self.parts_dir,
+                               self.command_line, ignore_old=True, extra=self.extra)
+            self.replace_old = False
+        else:
+            rows = store.merge(self.output, self.sweep, self.sweep_path, self.parts_dir,
+                               self.command_line, extra=self.extra, append=not final)
+            self.appended = not final
+        self.rows = rows
+        return rows
+
+
+def _merge_while_running(merger, run_chains, resume):
+    """Run the chains while a watcher thread merges their parts once a second, whichever
+    process solved them; returns the rows of the final merge. Interrupted: what was saved
+    is merged and described in the exception's ``detail``. The parts folder is removed at
+    the end unless it still holds a part (then --resume merges it)."""
+    if resume:  # parts a killed run left behind go into the output first
+        merger.collect()
+    stop = threading.Event()
+
+    def watch():
+        while not stop.wait(1.0):
+            with merger.lock:
+                merger.collect()
+
+    watcher = threading.Thread(target=watch, daemon=True)
+    watcher.start()
+    try:
+        run_chains()
+        with merger.lock:  # the watcher may be merging too
+            rows = merger.collect(final=True)
     except interrupt.Interrupted as exc:
         stop.set()
         watcher.join()
-        exc.detail = _saved_after_interrupt(collect, output, sweep)
+        exc.detail = _saved_after_interrupt(merger.collect, merger.output, merger.sweep)
         raise
     finally:
         stop.set()
         watcher.join()
-        events.remove()
+        merger.events.remove()
         try:  # empty unless a part was written and not merged (then --resume merges it)
-            parts_dir.rmdir()
+            merger.parts_dir.rmdir()
         except OSError:
             pass
-    return rows, time.perf_counter() - start
+    return rows
 
 
 def chain_progress(sweep, output, parts_dir):

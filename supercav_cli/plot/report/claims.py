@@ -190,222 +190,283 @@ def claim(cid, figure, paper, check, passed, value, note=""):
 # ------------------------------------------------------------------------ the claims
 
 def check_claims(fam, trims):
-    """fam: {role: sweep dict}; trims: {role: {control: trim value}}. Returns claim dicts."""
+    """fam: {role: sweep dict}; trims: {role: {control: trim value}}. Returns claim dicts,
+    group by group in the order of CLAIM_GROUPS (the paper's figures, then every family)."""
     claims = []
-    dives, fixed, alpha = fam.get("dives"), fam.get("dives_fixed"), fam.get("alpha")
-    turns, track = fam.get("turns"), fam.get("tracking")
-
-    # --- dives (Fig. 7)
-    if dives:
-        cs = _sorted(dives["cases"])
-        err = [_case_summary(c).get("final_depth_error_m", np.nan) for c in cs]
-        ok = _converged(cs) and np.nanmax(err) < 0.01
-        claims.append(claim(
-            "dives-reach-depth", "Fig. 7", "Minimum-time dives from trim to 5-50 m, ending "
-            "in the initial trim state",
-            "every case converged and max |final depth - requested| < 1 cm",
-            ok, f"depths {_fmt_list([c['value'] for c in cs], '{:g}')} m; converged "
-            f"{sum(c['converged'] for c in cs)}/{len(cs)}; max depth error "
-            f"{np.nanmax(err):.2g} m; durations {_fmt_list([c['solver']['final_time'] for c in cs])} s"))
-    else:
-        claims.append(claim("dives-reach-depth", "Fig. 7", "Minimum-time dives to 5-50 m",
-                            "", None, "free-thrust dive sweep not in this run"))
-
-    # --- free vs fixed thrust (Fig. 8)
-    if dives and fixed:
-        free_t = {c["value"]: c["solver"]["final_time"] for c in dives["cases"] if c["converged"]}
-        fixed_t = {c["value"]: c["solver"]["final_time"] for c in fixed["cases"] if c["converged"]}
-        common = sorted(set(free_t) & set(fixed_t))
-        faster = [free_t[d] < fixed_t[d] for d in common]
-        rows = "; ".join(f"{d:g} m: {free_t[d]:.3f} s vs {fixed_t[d]:.3f} s" for d in common)
-        claims.append(claim(
-            "free-thrust-faster", "Fig. 8", "Controlling the thrust allows for faster dives "
-            "(free thrust faster than T = 0.5 T_max at every depth)",
-            "T_free < T_fixed at every depth solved in both families",
-            bool(common) and all(faster),
-            f"{sum(faster)}/{len(common)} depths faster with free thrust ({rows})"))
-    else:
-        claims.append(claim("free-thrust-faster", "Fig. 8", "Free-thrust dives are faster",
-                            "", None, "needs both the free and the fixed-thrust dive sweeps"))
-
-    # --- control histories of the dives (Fig. 9)
-    if dives:
-        deep = _sorted(dives["cases"])[-1]
-        parts, ok = [], True
-        for name in ("thrust", "cavitator"):
-            bound = deep["rates"].get(name)
-            if name in deep["fixed"] or not bound:
-                continue
-            r = control_rates(deep, name) / bound
-            ok &= bool(r.max() >= RATE_RIDE)
-            parts.append(f"{name}: peak |rate| {r.max():.0%} of its bound, "
-                         f"{np.mean(r >= RATE_RIDE):.0%} of the steps at >= {RATE_RIDE:.0%}")
-        claims.append(claim(
-            "dive-rate-bounds", "Fig. 9", "Thrust and cavitator angle vary approximately "
-            "linearly between their extremes because their rates reach the imposed bounds",
-            f"deepest free dive ({deep['value']:g} m): peak |du/dt| >= {RATE_RIDE:.0%} of the "
-            "rate bound for thrust and cavitator", ok, "; ".join(parts)))
-        t_max = deep["bounds"]["thrust"][1]
-        peak = float(deep["controls"]["thrust"].max())
-        claims.append(claim(
-            "dive-max-thrust", "Fig. 9(a)", "The maximum thrust is required during part of "
-            "the 50 m dive", f"deepest free dive ({deep['value']:g} m): peak thrust >= "
-            f"{SATURATED:.0%} of T_max", peak >= SATURATED * t_max,
-            f"peak thrust {peak / 1e3:.2f} kN of T_max = {t_max / 1e3:.1f} kN "
-            f"({peak / t_max:.1%})"))
-        trim_u = trims.get("dives") or {}
-        worst, where = 0.0, ""
-        for c in dives["cases"]:
-            for name, u in c["controls"].items():
-                lo, hi = c["bounds"].get(name, (None, None))
-                if name not in trim_u or lo is None or hi <= lo:
-                    continue
-                dev = abs(u[-1] - trim_u[name]) / (hi - lo)
-                if dev >= worst:
-                    worst, where = dev, f"{name} of the {c['value']:g} m dive"
-        rud = max((np.max(np.abs(c["controls"][n])) for c in dives["cases"]
-                   for n in c["controls"] if n.startswith("rudder")), default=0.0)
-        claims.append(claim(
-            "dive-controls-return", "Fig. 9", "All controls return to their initial (trim) "
-            "value at the end; the rudders remain zero throughout",
-            f"|u(T) - u_trim| <= {RETURN_TOL:.0%} of the control range for every control of "
-            "every dive, and max |rudder| < 0.01 deg",
-            worst <= RETURN_TOL and _deg(rud) < 0.01,
-            f"largest end deviation {worst:.2%} of the range ({where}); max |rudder| "
-            f"{_deg(rud):.2g} deg",
-            note="the rudders are held at trim by the shipped dive (dive.planar), so the "
-                 "second part holds by construction"))
-    # --- rate weight (Fig. 11)
-    if alpha:
-        cs = _sorted(alpha["cases"])
-        T = [c["solver"]["final_time"] for c in cs]
-        X = [float(c["states"]["x"][-1]) for c in cs]
-        ok = _converged(cs) and len(cs) > 1 and all(np.diff(T) > 0) and all(np.diff(X) > 0)
-        claims.append(claim(
-            "alpha-longer", "Fig. 11", "A larger weight alpha on the control rates gives "
-            "longer dives, needing a greater longitudinal distance",
-            "T and the final horizontal distance strictly increase with alpha",
-            ok, f"alpha {_fmt_list([c['value'] for c in cs], '{:g}')}: T "
-            f"{_fmt_list(T, '{:.3f}')} s, distance {_fmt_list(X, '{:.1f}')} m"))
-    else:
-        claims.append(claim("alpha-longer", "Fig. 11", "Larger alpha gives longer dives", "",
-                            None, "alpha sweep not in this run"))
-
-    # --- turns (Fig. 12-14)
-    if turns:
-        cs = _sorted(turns["cases"])
-        herr = [_case_summary(c).get("final_heading_error_deg", np.nan) for c in cs]
-        claims.append(claim(
-            "turns-reach-heading", "Fig. 12", "Minimum-time turns of 10-180 deg from trim to "
-            "trim on the new heading", "every case converged, final heading error < 0.1 deg",
-            _converged(cs) and np.nanmax(herr) < 0.1,
-            f"{sum(c['converged'] for c in cs)}/{len(cs)} converged; headings "
-            f"{cs[0]['value']:g}-{cs[-1]['value']:g} deg; max heading error "
-            f"{np.nanmax(herr):.2g} deg; durations {min(c['solver']['final_time'] for c in cs):.3f}"
-            f"-{max(c['solver']['final_time'] for c in cs):.3f} s"))
-        dz = [depth_excursion_m(c) for c in cs]
-        claims.append(claim(
-            "turns-3d", "Fig. 12", "All turn trajectories are three dimensional, different "
-            "from a level turn in the xy plane",
-            f"every turn leaves its start depth by >= {THREE_D_DEPTH_M:g} m",
-            all(d >= THREE_D_DEPTH_M for d in dz),
-            f"depth excursion {min(dz):.2f}-{max(dz):.2f} m "
-            f"({sum(d >= THREE_D_DEPTH_M for d in dz)}/{len(dz)} turns >= {THREE_D_DEPTH_M:g} m)",
-            note=depth_band_note(cs[0])))
-        roll = [peak_roll_deg(c) for c in cs]
-        pitch = [pitch_excursion_deg(c) for c in cs]
-        claims.append(claim(
-            "turns-roll", "Fig. 13", "Significant roll occurs during the turns",
-            f"every turn: peak |roll| >= {SIGNIFICANT_ROLL_DEG:g} deg",
-            all(r >= SIGNIFICANT_ROLL_DEG for r in roll),
-            f"peak |roll| {min(roll):.1f}-{max(roll):.1f} deg "
-            f"({sum(r >= SIGNIFICANT_ROLL_DEG for r in roll)}/{len(roll)} turns)"))
-        claims.append(claim(
-            "turns-pitch", "Fig. 13", "Significant pitch occurs during the turns",
-            f"every turn: peak change of pitch from trim >= {SIGNIFICANT_PITCH_DEG:g} deg",
-            all(p >= SIGNIFICANT_PITCH_DEG for p in pitch),
-            f"peak pitch change {min(pitch):.2f}-{max(pitch):.2f} deg "
-            f"({sum(p >= SIGNIFICANT_PITCH_DEG for p in pitch)}/{len(pitch)} turns)"))
-        claims += _contact_claims("turns", "Fig. 14", "turn", cs)
-    else:
-        claims.append(claim("turns-3d", "Fig. 12-14", "Turns are three dimensional, no "
-                            "contact", "", None, "turn sweep not in this run"))
-
-    # --- tracking (Fig. 16-20)
-    if track:
-        cs = _sorted(track["cases"])
-        miss = [_case_summary(c).get("miss_distance_m", np.nan) for c in cs]
-        radius = [_case_summary(c).get("target_radius_m", np.nan) for c in cs]
-        claims.append(claim(
-            "tracking-intercept", "Fig. 16", "The vehicle enters the target sphere (4 m "
-            "diameter) at the end of the maneuver, for relative angles 10-180 deg",
-            "every case converged and miss distance <= target radius at T",
-            _converged(cs) and all(m <= r + 1e-6 for m, r in zip(miss, radius)),
-            f"{sum(c['converged'] for c in cs)}/{len(cs)} converged; miss distance "
-            f"{np.nanmin(miss):.2f}-{np.nanmax(miss):.2f} m (radius {np.nanmax(radius):g} m)"))
-        dz = [depth_excursion_m(c) for c in cs]
-        claims.append(claim(
-            "tracking-3d", "Fig. 16", "The optimal intercept trajectories are complex and "
-            "three dimensional", f"every intercept leaves its start depth by >= "
-            f"{THREE_D_DEPTH_M:g} m", all(d >= THREE_D_DEPTH_M for d in dz),
-            f"depth excursion {min(dz):.2f}-{max(dz):.2f} m", note=depth_band_note(cs[0])))
-        T = [c["solver"]["final_time"] for c in cs]
-        claims.append(claim(
-            "tracking-duration", "Fig. 17", "Maneuver duration versus initial relative angle "
-            "(the figure rises with the angle; the text gives no numbers)",
-            "T strictly increases with the angle", len(T) > 1 and all(np.diff(T) > 0),
-            "; ".join(f"{c['value']:g} deg: {t:.2f} s" for c, t in zip(cs, T))))
-        sat = [saturation_time_fraction(c) for c in cs]
-        claims.append(claim(
-            "tracking-thrust", "Fig. 18(a)", "The thrust increases rapidly and saturates at "
-            "its maximum", f"every intercept reaches >= {SATURATED:.0%} of T_max, within the "
-            "first half of the maneuver",
-            all(np.isfinite(s) and s <= 0.5 for s in sat),
-            "thrust reaches the maximum at t/T = " + _fmt_list(sat, "{:.2f}")
-            + (" (nan: never)" if any(not np.isfinite(s) for s in sat) else "")))
-        shares = [early_variation_share(c) for c in cs]
-        share = [s for s, _ in shares]
-        mid = len(cs) // 2
-        each = ", ".join(f"{n} {v:.0%}" for n, v in shares[mid][1].items())
-        claims.append(claim(
-            "tracking-early-controls", "Fig. 18-19", "The controls vary rapidly in the initial "
-            "part of the maneuver", f"share of the total (range-normalized) control variation "
-            f"in the first quarter of T >= {EARLY_SHARE:.0%} for every intercept (uniform "
-            "variation: 25%)", all(s >= EARLY_SHARE for s in share),
-            "share in the first quarter: " + _fmt_list(share, "{:.0%}")
-            + f"; per control, {cs[mid]['value']:g} deg: {each}"))
-        claims += _contact_claims("tracking", "Fig. 20", "intercept", cs)
-    else:
-        claims.append(claim("tracking-intercept", "Fig. 16-20", "Target intercepts", "",
-                            None, "tracking sweep not in this run"))
-
-    # --- every family: the plans fly (spec section 10), against the paper's scheme
-    for role in [*[r for r in ROLE_TITLE if r in fam], *[r for r in fam if r not in ROLE_TITLE]]:
-        if fam.get(role):
-            claims.append(plans_fly_claim(role, role_title(role), fam[role]["cases"]))
-
-    # --- every family: no contact, re-simulation
-    every = [c for s in fam.values() for c in s["cases"]]
-    if every:
-        hp = max(max_h_p_mm(c) for c in every)
-        claims.append(claim(
-            "no-contact-everywhere", "Sec. 4", "No contact between the vehicle and the cavity",
-            "max h_p < 0 over every node of every case of every family", hp < 0,
-            f"max h_p = {hp:.2f} mm over {len(every)} cases",
-            note=_imposed_note(every)))
-        rel = [(c["verification"].get("max_position_error", np.nan) / max(path_length(c), 1e-9),
-                c) for c in every]
-        worst_rel, worst_c = max(rel, key=lambda x: x[0])
-        att = max(c["verification"].get("max_attitude_error_deg", np.nan) for c in every)
-        claims.append(claim(
-            "resimulation", "spec 9", "Re-integrating the dynamics with the optimal "
-            "controls stays close to the optimized trajectory",
-            f"max position error <= {RESIM_RELATIVE:.0%} of the distance travelled, every case",
-            worst_rel <= RESIM_RELATIVE,
-            f"worst {worst_rel:.2%} of the path ({worst_c['family']} {F.case_label(worst_c)}, "
-            f"{worst_c['verification'].get('max_position_error', np.nan):.3g} m); largest "
-            f"attitude error {att:.3g} deg"))
+    for group in CLAIM_GROUPS:
+        claims += group(fam, trims)
     return claims
+
+
+def dive_depth_claims(fam, trims):
+    """Fig. 7: every free-thrust dive reaches its depth."""
+    dives = fam.get("dives")
+    if not dives:
+        return [claim("dives-reach-depth", "Fig. 7", "Minimum-time dives to 5-50 m",
+                      "", None, "free-thrust dive sweep not in this run")]
+    cs = _sorted(dives["cases"])
+    err = [_case_summary(c).get("final_depth_error_m", np.nan) for c in cs]
+    ok = _converged(cs) and np.nanmax(err) < 0.01
+    return [claim(
+        "dives-reach-depth", "Fig. 7", "Minimum-time dives from trim to 5-50 m, ending "
+        "in the initial trim state",
+        "every case converged and max |final depth - requested| < 1 cm",
+        ok, f"depths {_fmt_list([c['value'] for c in cs], '{:g}')} m; converged "
+        f"{sum(c['converged'] for c in cs)}/{len(cs)}; max depth error "
+        f"{np.nanmax(err):.2g} m; durations {_fmt_list([c['solver']['final_time'] for c in cs])} s")]
+
+
+def free_vs_fixed_thrust_claims(fam, trims):
+    """Fig. 8: the free-thrust dives are faster than those at 0.5 T_max."""
+    dives, fixed = fam.get("dives"), fam.get("dives_fixed")
+    if not (dives and fixed):
+        return [claim("free-thrust-faster", "Fig. 8", "Free-thrust dives are faster",
+                      "", None, "needs both the free and the fixed-thrust dive sweeps")]
+    free_t = {c["value"]: c["solver"]["final_time"] for c in dives["cases"] if c["converged"]}
+    fixed_t = {c["value"]: c["solver"]["final_time"] for c in fixed["cases"] if c["converged"]}
+    common = sorted(set(free_t) & set(fixed_t))
+    faster = [free_t[d] < fixed_t[d] for d in common]
+    rows = "; ".join(f"{d:g} m: {free_t[d]:.3f} s vs {fixed_t[d]:.3f} s" for d in common)
+    return [claim(
+        "free-thrust-faster", "Fig. 8", "Controlling the thrust allows for faster dives "
+        "(free thrust faster than T = 0.5 T_max at every depth)",
+        "T_free < T_fixed at every depth solved in both families",
+        bool(common) and all(faster),
+        f"{sum(faster)}/{len(common)} depths faster with free thrust ({rows})")]
+
+
+def dive_control_claims(fam, trims):
+    """Fig. 9: the control histories of the dives (rates on their bounds, the maximum
+    thrust, the controls back at trim). Nothing when the dives were not run (the depth
+    claim says so)."""
+    dives = fam.get("dives")
+    if not dives:
+        return []
+    deep = _sorted(dives["cases"])[-1]
+    return [_dive_rate_bound_claim(deep), _dive_max_thrust_claim(deep),
+            _dive_controls_return_claim(dives["cases"], trims.get("dives") or {})]
+
+
+def _dive_rate_bound_claim(deep):
+    parts, ok = [], True
+    for name in ("thrust", "cavitator"):
+        bound = deep["rates"].get(name)
+        if name in deep["fixed"] or not bound:
+            continue
+        r = control_rates(deep, name) / bound
+        ok &= bool(r.max() >= RATE_RIDE)
+        parts.append(f"{name}: peak |rate| {r.max():.0%} of its bound, "
+                     f"{np.mean(r >= RATE_RIDE):.0%} of the steps at >= {RATE_RIDE:.0%}")
+    return claim(
+        "dive-rate-bounds", "Fig. 9", "Thrust and cavitator angle vary approximately "
+        "linearly between their extremes because their rates reach the imposed bounds",
+        f"deepest free dive ({deep['value']:g} m): peak |du/dt| >= {RATE_RIDE:.0%} of the "
+        "rate bound for thrust and cavitator", ok, "; ".join(parts))
+
+
+def _dive_max_thrust_claim(deep):
+    t_max = deep["bounds"]["thrust"][1]
+    peak = float(deep["controls"]["thrust"].max())
+    return claim(
+        "dive-max-thrust", "Fig. 9(a)", "The maximum thrust is required during part of "
+        "the 50 m dive", f"deepest free dive ({deep['value']:g} m): peak thrust >= "
+        f"{SATURATED:.0%} of T_max", peak >= SATURATED * t_max,
+        f"peak thrust {peak / 1e3:.2f} kN of T_max = {t_max / 1e3:.1f} kN "
+        f"({peak / t_max:.1%})")
+
+
+def _dive_controls_return_claim(cases, trim_u):
+    worst, where = 0.0, ""
+    for c in cases:
+        for name, u in c["controls"].items():
+            lo, hi = c["bounds"].get(name, (None, None))
+            if name not in trim_u or lo is None or hi <= lo:
+                continue
+            dev = abs(u[-1] - trim_u[name]) / (hi - lo)
+            if dev >= worst:
+                worst, where = dev, f"{name} of the {c['value']:g} m dive"
+    rud = max((np.max(np.abs(c["controls"][n])) for c in cases
+               for n in c["controls"] if n.startswith("rudder")), default=0.0)
+    return claim(
+        "dive-controls-return", "Fig. 9", "All controls return to their initial (trim) "
+        "value at the end; the rudders remain zero throughout",
+        f"|u(T) - u_trim| <= {RETURN_TOL:.0%} of the control range for every control of "
+        "every dive, and max |rudder| < 0.01 deg",
+        worst <= RETURN_TOL and _deg(rud) < 0.01,
+        f"largest end deviation {worst:.2%} of the range ({where}); max |rudder| "
+        f"{_deg(rud):.2g} deg",
+        note="the rudders are held at trim by the shipped dive (dive.planar), so the "
+             "second part holds by construction")
+
+
+def rate_weight_claims(fam, trims):
+    """Fig. 11: a larger rate weight alpha gives longer, farther dives."""
+    alpha = fam.get("alpha")
+    if not alpha:
+        return [claim("alpha-longer", "Fig. 11", "Larger alpha gives longer dives", "",
+                      None, "alpha sweep not in this run")]
+    cs = _sorted(alpha["cases"])
+    T = [c["solver"]["final_time"] for c in cs]
+    X = [float(c["states"]["x"][-1]) for c in cs]
+    ok = _converged(cs) and len(cs) > 1 and all(np.diff(T) > 0) and all(np.diff(X) > 0)
+    return [claim(
+        "alpha-longer", "Fig. 11", "A larger weight alpha on the control rates gives "
+        "longer dives, needing a greater longitudinal distance",
+        "T and the final horizontal distance strictly increase with alpha",
+        ok, f"alpha {_fmt_list([c['value'] for c in cs], '{:g}')}: T "
+        f"{_fmt_list(T, '{:.3f}')} s, distance {_fmt_list(X, '{:.1f}')} m")]
+
+
+def turn_claims(fam, trims):
+    """Fig. 12-14: the turns reach their heading, in three dimensions, with significant
+    roll and pitch, and without contact."""
+    turns = fam.get("turns")
+    if not turns:
+        return [claim("turns-3d", "Fig. 12-14", "Turns are three dimensional, no "
+                      "contact", "", None, "turn sweep not in this run")]
+    cs = _sorted(turns["cases"])
+    return [_turns_reach_heading_claim(cs), _turns_3d_claim(cs), *_turns_attitude_claims(cs),
+            *_contact_claims("turns", "Fig. 14", "turn", cs)]
+
+
+def _turns_reach_heading_claim(cs):
+    herr = [_case_summary(c).get("final_heading_error_deg", np.nan) for c in cs]
+    return claim(
+        "turns-reach-heading", "Fig. 12", "Minimum-time turns of 10-180 deg from trim to "
+        "trim on the new heading", "every case converged, final heading error < 0.1 deg",
+        _converged(cs) and np.nanmax(herr) < 0.1,
+        f"{sum(c['converged'] for c in cs)}/{len(cs)} converged; headings "
+        f"{cs[0]['value']:g}-{cs[-1]['value']:g} deg; max heading error "
+        f"{np.nanmax(herr):.2g} deg; durations {min(c['solver']['final_time'] for c in cs):.3f}"
+        f"-{max(c['solver']['final_time'] for c in cs):.3f} s")
+
+
+def _turns_3d_claim(cs):
+    dz = [depth_excursion_m(c) for c in cs]
+    return claim(
+        "turns-3d", "Fig. 12", "All turn trajectories are three dimensional, different "
+        "from a level turn in the xy plane",
+        f"every turn leaves its start depth by >= {THREE_D_DEPTH_M:g} m",
+        all(d >= THREE_D_DEPTH_M for d in dz),
+        f"depth excursion {min(dz):.2f}-{max(dz):.2f} m "
+        f"({sum(d >= THREE_D_DEPTH_M for d in dz)}/{len(dz)} turns >= {THREE_D_DEPTH_M:g} m)",
+        note=depth_band_note(cs[0]))
+
+
+def _turns_attitude_claims(cs):
+    roll = [peak_roll_deg(c) for c in cs]
+    pitch = [pitch_excursion_deg(c) for c in cs]
+    return [claim(
+        "turns-roll", "Fig. 13", "Significant roll occurs during the turns",
+        f"every turn: peak |roll| >= {SIGNIFICANT_ROLL_DEG:g} deg",
+        all(r >= SIGNIFICANT_ROLL_DEG for r in roll),
+        f"peak |roll| {min(roll):.1f}-{max(roll):.1f} deg "
+        f"({sum(r >= SIGNIFICANT_ROLL_DEG for r in roll)}/{len(roll)} turns)"), claim(
+        "turns-pitch", "Fig. 13", "Significant pitch occurs during the turns",
+        f"every turn: peak change of pitch from trim >= {SIGNIFICANT_PITCH_DEG:g} deg",
+        all(p >= SIGNIFICANT_PITCH_DEG for p in pitch),
+        f"peak pitch change {min(pitch):.2f}-{max(pitch):.2f} deg "
+        f"({sum(p >= SIGNIFICANT_PITCH_DEG for p in pitch)}/{len(pitch)} turns)")]
+
+
+def tracking_claims(fam, trims):
+    """Fig. 16-20: the intercepts reach the target sphere on three-dimensional paths, take
+    longer for larger angles, saturate the thrust early, vary the controls early, and do
+    not touch the cavity."""
+    track = fam.get("tracking")
+    if not track:
+        return [claim("tracking-intercept", "Fig. 16-20", "Target intercepts", "",
+                      None, "tracking sweep not in this run")]
+    cs = _sorted(track["cases"])
+    return [*_tracking_path_claims(cs), _tracking_thrust_claim(cs),
+            _tracking_early_controls_claim(cs),
+            *_contact_claims("tracking", "Fig. 20", "intercept", cs)]
+
+
+def _tracking_path_claims(cs):
+    """The intercept itself (Fig. 16) and its duration (Fig. 17)."""
+    miss = [_case_summary(c).get("miss_distance_m", np.nan) for c in cs]
+    radius = [_case_summary(c).get("target_radius_m", np.nan) for c in cs]
+    dz = [depth_excursion_m(c) for c in cs]
+    T = [c["solver"]["final_time"] for c in cs]
+    return [claim(
+        "tracking-intercept", "Fig. 16", "The vehicle enters the target sphere (4 m "
+        "diameter) at the end of the maneuver, for relative angles 10-180 deg",
+        "every case converged and miss distance <= target radius at T",
+        _converged(cs) and all(m <= r + 1e-6 for m, r in zip(miss, radius)),
+        f"{sum(c['converged'] for c in cs)}/{len(cs)} converged; miss distance "
+        f"{np.nanmin(miss):.2f}-{np.nanmax(miss):.2f} m (radius {np.nanmax(radius):g} m)"), claim(
+        "tracking-3d", "Fig. 16", "The optimal intercept trajectories are complex and "
+        "three dimensional", f"every intercept leaves its start depth by >= "
+        f"{THREE_D_DEPTH_M:g} m", all(d >= THREE_D_DEPTH_M for d in dz),
+        f"depth excursion {min(dz):.2f}-{max(dz):.2f} m", note=depth_band_note(cs[0])), claim(
+        "tracking-duration", "Fig. 17", "Maneuver duration versus initial relative angle "
+        "(the figure rises with the angle; the text gives no numbers)",
+        "T strictly increases with the angle", len(T) > 1 and all(np.diff(T) > 0),
+        "; ".join(f"{c['value']:g} deg: {t:.2f} s" for c, t in zip(cs, T)))]
+
+
+def _tracking_thrust_claim(cs):
+    sat = [saturation_time_fraction(c) for c in cs]
+    return claim(
+        "tracking-thrust", "Fig. 18(a)", "The thrust increases rapidly and saturates at "
+        "its maximum", f"every intercept reaches >= {SATURATED:.0%} of T_max, within the "
+        "first half of the maneuver",
+        all(np.isfinite(s) and s <= 0.5 for s in sat),
+        "thrust reaches the maximum at t/T = " + _fmt_list(sat, "{:.2f}")
+        + (" (nan: never)" if any(not np.isfinite(s) for s in sat) else ""))
+
+
+def _tracking_early_controls_claim(cs):
+    shares = [early_variation_share(c) for c in cs]
+    share = [s for s, _ in shares]
+    mid = len(cs) // 2
+    each = ", ".join(f"{n} {v:.0%}" for n, v in shares[mid][1].items())
+    return claim(
+        "tracking-early-controls", "Fig. 18-19", "The controls vary rapidly in the initial "
+        "part of the maneuver", f"share of the total (range-normalized) control variation "
+        f"in the first quarter of T >= {EARLY_SHARE:.0%} for every intercept (uniform "
+        "variation: 25%)", all(s >= EARLY_SHARE for s in share),
+        "share in the first quarter: " + _fmt_list(share, "{:.0%}")
+        + f"; per control, {cs[mid]['value']:g} deg: {each}")
+
+
+def plans_fly_claims(fam, trims):
+    """Spec section 10: every family's plans fly, the paper's families first."""
+    roles = [*[r for r in ROLE_TITLE if r in fam], *[r for r in fam if r not in ROLE_TITLE]]
+    return [plans_fly_claim(role, role_title(role), fam[role]["cases"])
+            for role in roles if fam.get(role)]
+
+
+def every_case_claims(fam, trims):
+    """Over every case of every family: no contact, and the re-simulated path stays close
+    to the optimized one (spec section 9). Nothing when no case was run."""
+    every = [c for s in fam.values() for c in s["cases"]]
+    if not every:
+        return []
+    hp = max(max_h_p_mm(c) for c in every)
+    rel = [(c["verification"].get("max_position_error", np.nan) / max(path_length(c), 1e-9),
+            c) for c in every]
+    worst_rel, worst_c = max(rel, key=lambda x: x[0])
+    att = max(c["verification"].get("max_attitude_error_deg", np.nan) for c in every)
+    return [claim(
+        "no-contact-everywhere", "Sec. 4", "No contact between the vehicle and the cavity",
+        "max h_p < 0 over every node of every case of every family", hp < 0,
+        f"max h_p = {hp:.2f} mm over {len(every)} cases",
+        note=_imposed_note(every)), claim(
+        "resimulation", "spec 9", "Re-integrating the dynamics with the optimal "
+        "controls stays close to the optimized trajectory",
+        f"max position error <= {RESIM_RELATIVE:.0%} of the distance travelled, every case",
+        worst_rel <= RESIM_RELATIVE,
+        f"worst {worst_rel:.2%} of the path ({worst_c['family']} {F.case_label(worst_c)}, "
+        f"{worst_c['verification'].get('max_position_error', np.nan):.3g} m); largest "
+        f"attitude error {att:.3g} deg")]
+
+
+# the claim groups in the order the report lists them; each takes (fam, trims)
+CLAIM_GROUPS = (dive_depth_claims, free_vs_fixed_thrust_claims, dive_control_claims,
+                rate_weight_claims, turn_claims, tracking_claims, plans_fly_claims,
+                every_case_claims)
 
 
 def _worst(cases, key, source=None):

@@ -4,6 +4,7 @@ then the claims and the rendering."""
 import json
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 from supercav_cli.errors import ConfigError, OutputError
 from supercav_cli.io.files import lock_output, write_text
@@ -81,28 +82,23 @@ def planned_sweeps(outdir, sweeps_dir=None, resume=False, overwrite=False, physi
     return sweeps
 
 
-def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False,
-               command_line="", progress=None, physics=True):
-    """Run the sweeps into ``outdir``, write the figures and report.md; returns a dict
-    (report path, claims, wall time, converged)."""
+# ------------------------------------------------------------------------ running the sweeps
 
-    from supercav_cli.sweep import read_cases, run_sweep
+class SweepOptions(NamedTuple):
+    """How the report runs each of its sweeps (run_sweep's arguments)."""
 
-    say = progress or (lambda m: None)
-    start = time.perf_counter()
-    outdir = Path(outdir)
-    sweeps = planned_sweeps(outdir, sweeps_dir, resume, overwrite, physics)
-    make_dir(outdir)
-    figdir = outdir / "figures"
-    make_dir(figdir)
+    workers: int
+    resume: bool
+    overwrite: bool  # start a sweep's output again (--overwrite without --resume)
+    command_line: str
 
-    timings_path = outdir / WALL_TIMES
-    try:
-        timings = json.loads(timings_path.read_text()) if timings_path.exists() else {}
-    except ValueError:
-        timings = {}
-    runs = {}
-    todo = []
+
+def _sweeps_to_run(sweeps, outdir, workers, resume, say):
+    """({stem: None} of the sweeps a --resume finds complete and reuses, [(stem, sweep path,
+    output)] of those to run), each announced."""
+    from supercav_cli.sweep import read_cases
+
+    runs, todo = {}, []
     for stem, path, sweep, _ in sweeps:
         out = outdir / f"{stem}.h5"
         done = read_cases(out) if resume else {}
@@ -116,52 +112,77 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
             f"chain{'s' if k != 1 else ''}, "
             f"{workers} worker{'s' if workers > 1 else ''}")
         todo.append((stem, path, out))
+    return runs, todo
 
-    drawn = {}  # stem -> future of its figure names (shared pool only)
 
-    def one(stem, path, out, pool=None):
-        def on_case(name, row, stem=stem):
-            say(f"  {stem} {name} {row['value']:g}: "
-                f"{'ok' if row['converged'] else 'FAILED'} T = {row['duration_s']:.3f} s, "
-                f"{row['solve_time_s']:.1f} s")
+def _run_one_sweep(stem, path, out, options, say, pool=None):
+    """Run one sweep into ``out``, each case reported as it is stored; its wall time (s)."""
+    from supercav_cli.sweep import run_sweep
 
-        _, wall = run_sweep(path, out, workers, None, resume, overwrite and not resume,
-                            command_line, on_case, pool=pool)
-        say(f"{stem}: {wall:.1f} s")
-        if pool is not None:  # its figures while the other sweeps still run (~3 s each)
-            drawn[stem] = pool.submit(draw_family, str(out), str(figdir), stem)
+    def on_case(name, row):
+        say(f"  {stem} {name} {row['value']:g}: "
+            f"{'ok' if row['converged'] else 'FAILED'} T = {row['duration_s']:.3f} s, "
+            f"{row['solve_time_s']:.1f} s")
+
+    _, wall = run_sweep(path, out, options.workers, None, options.resume, options.overwrite,
+                        options.command_line, on_case, pool=pool)
+    say(f"{stem}: {wall:.1f} s")
+    return wall
+
+
+def _run_on_shared_pool(todo, options, figdir, say):
+    """All sweeps' chains on one pool, so that a worker never idles while another sweep's
+    long chain runs (measured: 51 s of sweeps one after the other, see wall_times.json).
+    Each sweep is merged by its own thread (the work is in the worker processes) and its
+    figures are drawn on the pool while the other sweeps still run (~3 s each). Returns
+    ({stem: wall time}, the longest families first; {stem: future of its figure names})."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from supercav_cli.sweep import new_pool, terminate_pool
+
+    def run_then_draw(stem, path, out):
+        wall = _run_one_sweep(stem, path, out, options, say, pool)
+        drawn[stem] = pool.submit(draw_family, str(out), str(figdir), stem)
         return wall
 
-    if workers > 1 and len(todo) > 1:
-        # all sweeps' chains on one pool, so that a worker never idles while another sweep's
-        # long chain runs (measured: 51 s of sweeps one after the other, see wall_times.json).
-        # Each sweep is merged by its own thread; the work is in the worker processes.
-        from concurrent.futures import ThreadPoolExecutor
+    runs, drawn = {}, {}
+    pool = new_pool(options.workers)
+    try:
+        with ThreadPoolExecutor(max_workers=len(todo)) as threads:
+            # the longest families first: their chains are queued before the short ones
+            order = sorted(todo, key=lambda t: -SWEEP_COST.get(t[0], 0))
+            walls = {t[0]: threads.submit(run_then_draw, *t) for t in order}
+            for stem, future in walls.items():
+                runs[stem] = future.result()
+        for future in drawn.values():
+            future.result()
+    except BaseException:
+        terminate_pool(pool)
+        raise
+    pool.shutdown(wait=True)
+    return runs, drawn
 
-        from supercav_cli.sweep import new_pool, terminate_pool
 
-        pool = new_pool(workers)
-        try:
-            with ThreadPoolExecutor(max_workers=len(todo)) as threads:
-                # the longest families first: their chains are queued before the short ones
-                order = sorted(todo, key=lambda t: -SWEEP_COST.get(t[0], 0))
-                walls = {t[0]: threads.submit(one, *t, pool=pool) for t in order}
-                for stem, future in walls.items():
-                    runs[stem] = future.result()
-            for future in drawn.values():
-                future.result()
-        except BaseException:
-            terminate_pool(pool)
-            raise
-        pool.shutdown(wait=True)
-    else:
-        for stem, path, out in todo:
-            runs[stem] = one(stem, path, out)
+def _record_wall_times(timings_path, todo, runs, workers, resume):
+    """Add the wall times of the sweeps this run ran to the kept ones (for --resume);
+    returns them all."""
+    try:
+        timings = json.loads(timings_path.read_text()) if timings_path.exists() else {}
+    except ValueError:
+        timings = {}
     for stem, _, _ in todo:
         timings[stem] = {"wall_time_s": runs[stem], "workers": workers,
                          "resumed": bool(resume), "shared_pool": workers > 1 and len(todo) > 1}
     write_text(timings_path, json.dumps(timings, indent=2))
+    return timings
 
+
+# ------------------------------------------------------------------------ reading and drawing
+
+def _read_and_draw(sweeps, outdir, figdir, runs, drawn, say):
+    """Each sweep's output read back, and its figures: those a worker drew, those still up
+    to date (a reused sweep), the others drawn now. Returns (data {stem: sweep dict}, fam
+    {role: the first sweep of each of the paper's roles}, figures {stem: file names})."""
     data, fam, figures = {}, {}, {}
     for stem, _, _, role in sweeps:
         d = read_result(outdir / f"{stem}.h5")
@@ -179,11 +200,45 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
             continue
         say(f"{stem}: drawing {len(names)} figures")
         figures[stem] = draw_family(outdir / f"{stem}.h5", figdir, stem, d)
+    return data, fam, figures
+
+
+def _comparison_figure(fam, figdir, figures):
+    """The durations of the free and the fixed-thrust dives in one figure, when both ran."""
     if "dives" in fam and "dives_fixed" in fam:
         fig = F.figure_duration_comparison([("free thrust", fam["dives"]),
                                             ("thrust fixed at 0.5 T_max", fam["dives_fixed"])])
         figures[COMPARISON] = [p.name for p in save_figures(
             {"durations": fig}, figdir, COMPARISON, "png", overwrite=True)]
+
+
+# ------------------------------------------------------------------------ the report
+
+def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False,
+               command_line="", progress=None, physics=True):
+    """Run the sweeps into ``outdir``, write the figures and report.md; returns a dict
+    (report path, claims, wall time, converged)."""
+    say = progress or (lambda m: None)
+    start = time.perf_counter()
+    outdir = Path(outdir)
+    sweeps = planned_sweeps(outdir, sweeps_dir, resume, overwrite, physics)
+    make_dir(outdir)
+    figdir = outdir / "figures"
+    make_dir(figdir)
+
+    runs, todo = _sweeps_to_run(sweeps, outdir, workers, resume, say)
+    options = SweepOptions(workers, resume, overwrite and not resume, command_line)
+    drawn = {}  # stem -> future of its figure names (shared pool only)
+    if workers > 1 and len(todo) > 1:
+        walls, drawn = _run_on_shared_pool(todo, options, figdir, say)
+        runs.update(walls)
+    else:
+        for stem, path, out in todo:
+            runs[stem] = _run_one_sweep(stem, path, out, options, say)
+    timings = _record_wall_times(outdir / WALL_TIMES, todo, runs, workers, resume)
+
+    data, fam, figures = _read_and_draw(sweeps, outdir, figdir, runs, drawn, say)
+    _comparison_figure(fam, figdir, figures)
     trims = {}
     if "dives" in fam:
         trims["dives"] = trim_controls(fam["dives"]["config"])
@@ -197,5 +252,3 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
         d["cases_done"] == d["cases_total"] for d in data.values())
     return {"report": report, "claims": claims, "wall_time_s": wall, "converged": converged,
             "sweep_wall_times": runs}
-
-
