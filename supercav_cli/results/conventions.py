@@ -39,17 +39,26 @@ def atomic_h5(path, overwrite=False):
             yield h5
 
 
-def write_dataset(group, name, data, units, long_name=None, dims=("time",)):
+def write_dataset(group, name, data, units, long_name=None, dims=("time",), scales=None):
     """A float dataset with its ``units`` and ``long_name``, attached to the scales ``dims``
-    of ``group`` that exist (one per axis, in order)."""
+    of ``group`` that exist (one per axis, in order). ``scales``: those scale datasets
+    already at hand (``_scales``), so that a group of many datasets looks them up once
+    (an h5py lookup by name costs about as much as writing a small dataset's attribute)."""
     ds = group.create_dataset(name, data=np.asarray(data, float))
     ds.attrs["units"] = units
     if long_name:
         ds.attrs["long_name"] = long_name
-    for k, dim in enumerate(dims[:ds.ndim]):
-        if dim in group:
-            ds.dims[k].attach_scale(group[dim])
+    if scales is None:
+        scales = _scales(group, dims)
+    for k, scale in enumerate(scales[:ds.ndim]):
+        if scale is not None:
+            ds.dims[k].attach_scale(scale)
     return ds
+
+
+def _scales(group, dims):
+    """The datasets of ``group`` named ``dims`` (None where there is none)."""
+    return [group[dim] if dim in group else None for dim in dims]
 
 
 def time_scale(group, time, name="time", long_name="time since the start of the maneuver"):
@@ -63,11 +72,13 @@ def time_scale(group, time, name="time", long_name="time since the start of the 
 
 
 def _components(group):
+    """The ``component`` scale of a group of body-axis vectors (returned)."""
     ds = group.create_dataset("component", data=np.array(COMPONENTS, dtype=object),
                               dtype=h5py.string_dtype())
     ds.attrs["long_name"] = "body axis: b1 towards the nose, b2, b3 up in level flight"
     ds.attrs["units"] = "1"
     ds.make_scale("component")
+    return ds
 
 
 def write_states(group, model, states, time, dim="time"):
@@ -75,10 +86,10 @@ def write_states(group, model, states, time, dim="time"):
     axis differently from its ancestors' when it has other points (netCDF groups see their
     parents' dimensions: /continuation_solution uses ``continuation_time``)."""
     g = group.create_group("states")
-    time_scale(g, time, name=dim)
+    scales = [time_scale(g, time, name=dim)]
     for i, name in enumerate(model.state_names):
         q = STATE.quantities[i]
-        write_dataset(g, name, states[:, i], q.unit, q.description, dims=(dim,))
+        write_dataset(g, name, states[:, i], q.unit, q.description, scales=scales)
     return g
 
 
@@ -95,11 +106,12 @@ def write_plan(h5, model, time, states, controls, control_time=None, layout=None
     g = h5.create_group("controls")
     if layout is not None:
         g.attrs["layout"] = layout
-    time_scale(g, time if control_time is None else control_time, name="control_time",
-               long_name="time from which each control value acts")
+    scales = [time_scale(g, time if control_time is None else control_time,
+                         name="control_time", long_name="time from which each control "
+                         "value acts")]
     for i, name in enumerate(model.control_names):
         write_dataset(g, name, controls[:, i], control_unit(name), CONTROL_MEANING.get(
-            name, f"{name} angle"), dims=("control_time",))
+            name, f"{name} angle"), scales=scales)
 
 
 def write_trajectory(h5, model, time, states, controls, derived, extra_outputs=None,
@@ -108,20 +120,19 @@ def write_trajectory(h5, model, time, states, controls, derived, extra_outputs=N
     write_plan(h5, model, time, states, controls, control_time, layout)
     for kind, units in (("forces", "N"), ("moments", "N m")):
         g = h5.create_group(kind)
-        time_scale(g, time)
-        _components(g)
+        scales = [time_scale(g, time), _components(g)]
         g.attrs["frame"] = "body components" + ("" if kind == "forces" else ", about the CG")
         for name, arr in derived[kind].items():
             what = "force" if kind == "forces" else "moment about the CG"
             write_dataset(g, name, arr, units, f"{name} {what}, body components",
-                     dims=("time", "component"))
+                          scales=scales)
     g = h5.create_group("outputs")
-    time_scale(g, time)
+    scales = [time_scale(g, time)]
     for name, arr in derived["outputs"].items():
         unit, long_name = OUTPUTS.get(name, ("1", name.replace("_", " ")))
-        write_dataset(g, name, arr, unit, long_name)
+        write_dataset(g, name, arr, unit, long_name, scales=scales)
     for name, (arr, units) in (extra_outputs or {}).items():
-        write_dataset(g, name, arr, units, name.replace("_", " "))
+        write_dataset(g, name, arr, units, name.replace("_", " "), scales=scales)
 
 
 def write_mesh(group, mesh):

@@ -156,16 +156,32 @@ class PathLimits:
 
 
 # part of the compiled flight library's cache key: change it when what it holds changes
-FLIGHT_LIBRARY_VERSION = "1"
+FLIGHT_LIBRARY_VERSION = "2"
+
+
+def forward_batch(dynamics):
+    """The batch of forward directions the flight library holds besides one: the largest
+    power of two up to the number of states (8 for 13). CasADi evaluates a function's
+    directions in batches of the largest power of two (from 64 down) the function has a
+    forward derivative of, so CVODES' Jacobian of the 13 states comes from one call of the
+    8-direction derivative and five of the one-direction one instead of thirteen of the
+    latter: the same operations on the same numbers, once instead of per direction for
+    the shared nominal part (measured: the Jacobian time of the dive's flights halved, the
+    two flights 0.31 -> 0.25 s of CPU; a 16 or 13 batch bought nothing)."""
+    n = 1
+    while 2 * n <= min(dynamics.size1_in(0), 64):
+        n *= 2
+    return n
 
 
 def compiled_dynamics(dynamics):
     """``dynamics`` (an SX Function) as compiled code for CVODES, else ``dynamics`` itself.
 
-    The library holds the function, the sparsity of its Jacobian and its first forward
-    derivative: CasADi then colours CVODES' Jacobian as it does for the interpreted
-    function and assembles it from the same forward directions, so the flight is the same
-    to the last bit (compiled code evaluates the same operations), about twice as fast.
+    The library holds the function, the sparsity of its Jacobian and its forward
+    derivatives in one and in ``forward_batch`` directions: CasADi then colours CVODES'
+    Jacobian as it does for the interpreted function and assembles it from the same
+    forward directions, so the flight is the same to the last bit (compiled code evaluates
+    the same operations), about three times as fast as interpreted.
     Cached on disk by content like the transcription's blocks (solve/compiled.py); the
     interpreted function when compiled code is off (SUPERCAV_COMPILE=0), no compiler is
     found, the function is small, or the build fails."""
@@ -175,7 +191,7 @@ def compiled_dynamics(dynamics):
     if (compiler is None or not dynamics.is_a("SXFunction")
             or dynamics.n_instructions() < compiler.min_instructions):
         return dynamics
-    name = dynamics.name()
+    name, batch = dynamics.name(), forward_batch(dynamics)
     key = compiler.key(dynamics, f"flight {FLIGHT_LIBRARY_VERSION}")
     library = compiler.directory / f"flight_{name}_{key}.so"
 
@@ -188,6 +204,8 @@ def compiled_dynamics(dynamics):
             gen = ca.CodeGenerator(source)
             gen.add(dynamics, True)  # with the Jacobian's sparsity
             gen.add(dynamics.forward(1))
+            if batch > 1:
+                gen.add(dynamics.forward(batch))
             gen.generate(work + os.sep)
             subprocess.run([compiler.cc, "-shared", "-fPIC", *compiler.flags, source, "-o",
                             library.name], cwd=work, check=True, capture_output=True)
