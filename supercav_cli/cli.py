@@ -1,8 +1,8 @@
 """The `supercav` command line: a thin Typer layer over supercav_cli.api.
 
-Exit codes (EXIT_CODES, shown by `supercav --help`; README: "Exit codes and error
+Exit codes (EXIT_CODES, shown by `supercav --help`; docs/commands.md: "Exit codes and error
 behaviour"). With --json every outcome prints one JSON object on stdout, a refused input
-too: {"error": MESSAGE, "exit_code": CODE}.
+too: {"command": NAME, "exit_code": CODE, "output": null, "error": MESSAGE} (echo_json).
 """
 
 import shlex
@@ -565,7 +565,8 @@ def sweep(
     workers: int = typer.Option(1, min=1, max=256, help="Local processes, one chain each."),
     scheduler: Optional[str] = typer.Option(None, help="Dask scheduler address, e.g. "
                                             "tcp://host:8786 (needs pip install "
-                                            "'supercav\\[dask]'; README: \"A Dask cluster\")."),
+                                            "'supercav\\[dask]'; docs/commands.md: \"A Dask "
+                                            "cluster\")."),
     connect_timeout: float = typer.Option(10.0, min=0.1, max=600.0, help="Seconds to wait "
                                           "for the Dask scheduler before giving up."),
     resume: bool = Flag("--resume", help="Keep the cases stored in the output and continue "

@@ -371,7 +371,7 @@ def _chain_tasks(sweep, sweep_path, output, parts_dir, plan, resolved):
             kwargs = {"resolved": resolved, "skip": done, "kept": kept,
                       "seed_from": (str(output.resolve()), last) if last else None}
             # absolute paths: a Dask worker runs in its own folder (it must see this one:
-            # README, "A Dask cluster")
+            # docs/commands.md, "A Dask cluster")
             tasks.append(((str(Path(sweep_path).resolve()), i, str(parts_dir.resolve())),
                           kwargs))
     return tasks, reused
