@@ -206,9 +206,9 @@ def trim(
         elif not quiet:
             typer.echo(f"trim at {result.speed:g} m/s ({cfg.trim.extra_condition}, "
                        f"sigma = {model.sigma:g})")
-            from supercav_cli.plot.tables import number, table
+            from supercav_cli.plot.tables import angle, number, table
 
-            rows = [(label, number(value, ".6g"), unit)
+            rows = [(label, angle(value, ".6g") if unit == "deg" else number(value, ".6g"), unit)
                     for label, value, unit in results.trim_summary(model, result)]
             typer.echo("\n".join(table(None, rows, "<><", indent="  ", gap=1)))
             typer.echo(f"wrote {output} ({time.perf_counter() - start:.2f} s)")

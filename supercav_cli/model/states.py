@@ -67,6 +67,12 @@ STATE = StateVector([
            "attitude": ("q0", "q3"), "quaternion_vector": ("q1", "q3")})
 
 
+def shown_name(name):
+    """A control's or fin's name as tables and figures write it: "rudder 2" (stored
+    "rudder_2")."""
+    return name.replace("_", " ")
+
+
 def control_unit(name):
     """Unit of a control: the thrust in N, the ventilation gas flow in m^3/s (at cavity
     pressure), every angle (cavitator, fin channels) in rad."""

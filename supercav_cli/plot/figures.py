@@ -24,6 +24,7 @@ from matplotlib.ticker import MaxNLocator
 import mpl_toolkits.mplot3d  # noqa: F401  (registers the 3-D projection)
 
 from supercav_cli.families import FAMILIES, parameter_label
+from supercav_cli.model.states import shown_name
 
 LEGEND_MAX = 8  # more cases than this: a colour bar instead of a legend
 
@@ -43,11 +44,6 @@ def vertical_view(case):
     """True when the family draws a trajectory as depth vs distance (dives, climbs)."""
     fam = FAMILIES.get(case.get("family"))
     return fam is not None and fam.view == "vertical"
-
-
-def shown_name(name):
-    """A control's or fin's name as every figure writes it: "rudder 2" (stored "rudder_2")."""
-    return name.replace("_", " ")
 
 
 def case_label(case):

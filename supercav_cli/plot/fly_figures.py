@@ -14,7 +14,8 @@ Lines carry a ``gid``: ``"<controller>:run:<k>"``, ``"plan"``, ``"target"``,
 
 import numpy as np
 
-from supercav_cli.plot.figures import _control_scale, family_title, new_figure, shown_name
+from supercav_cli.model.states import shown_name
+from supercav_cli.plot.figures import _control_scale, family_title, new_figure
 
 X, Y, Z = 6, 7, 8  # the position's states
 MISSED, FLOWN, PLAN = "tab:red", "tab:blue", "black"

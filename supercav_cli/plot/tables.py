@@ -17,6 +17,18 @@ def number(value, spec="g"):
     return format(value, spec)
 
 
+# an angle below this (deg) is floating-point round-off (a symmetric vehicle's lateral rudders
+# at trim come out at 1e-16 deg), printed as 0; --json and the files keep the exact number
+ANGLE_ROUND_OFF_DEG = 1e-9
+
+
+def angle(value_deg, spec="g"):
+    """An angle in degrees as ``number`` writes it, round-off (ANGLE_ROUND_OFF_DEG) as 0."""
+    if isinstance(value_deg, float) and abs(value_deg) < ANGLE_ROUND_OFF_DEG:
+        return "0"
+    return number(value_deg, spec)
+
+
 def plural(count, word, words=None):
     """'1 step', '2 steps', '0 steps' (``words``: an irregular plural)."""
     return f"{count} {word if count == 1 else (words or word + 's')}"

@@ -17,7 +17,7 @@ from supercav_cli.config.physics import build_model, flight_path_check
 from supercav_cli.families import FAMILIES
 from supercav_cli.families import family as family_of
 from supercav_cli.model.memory import delayed_cavity, memory_inputs, trajectory_history
-from supercav_cli.model.states import STATE
+from supercav_cli.model.states import STATE, shown_name
 from supercav_cli.model.vehicle import trajectory_outputs
 from supercav_cli.problem.acceptance import Tolerances
 from supercav_cli.problem.trajectory import Trajectory
@@ -56,12 +56,12 @@ def trim_summary(model, result):
         if name == "ventilation":
             rows.append(("ventilation gas flow", u[name], "m^3/s"))
         else:
-            rows.append((f"{name} angle", math.degrees(u[name]), "deg"))
+            rows.append((f"{shown_name(name)} angle", math.degrees(u[name]), "deg"))
     if model.cavitation is not None:
         rows += [("cavitation number sigma", out["sigma"], "-"),
                  ("cavity pressure", out["cavity_pressure"], "Pa")]
     for fin in model.fins:
-        rows.append((f"immersion {fin.name}", out[f"immersion_{fin.name}"], "-"))
+        rows.append((f"immersion {shown_name(fin.name)}", out[f"immersion_{fin.name}"], "-"))
     rows += [("cavity length", model.cavity_length, "m"),
              ("cavity max diameter", model.cavity_max_diameter, "m"),
              ("alpha_p (body vs cavity axis)", math.degrees(out["alpha_p"]), "deg"),

@@ -22,7 +22,7 @@ from supercav_cli.cli import app
 from supercav_cli.plot import figures as F
 from supercav_cli.plot.fly_figures import fly_figures
 from supercav_cli.results.plot_data import read_result
-from supercav_cli.plot.tables import number, plural, table
+from supercav_cli.plot.tables import ANGLE_ROUND_OFF_DEG, angle, number, plural, table
 
 from helpers.cli import maneuver_file
 
@@ -76,6 +76,25 @@ def test_sweep_table_holds_wide_numbers_and_prints_zeros_as_0(capsys):
     assert cells[1][6] == "0" and cells[1][7] == "0"  # flown errors exactly zero
     assert cells[3][5] == "0" and cells[3][2] == "NOT VERIFIED"  # solve time zero
     assert cells[2][3] == "12345.6780" and cells[2][4] == "12345678"
+
+
+def test_round_off_angles_print_as_0_and_the_trim_table_names_controls_as_figures_do(
+        tmp_path, monkeypatch):
+    assert angle(1.27e-16, ".6g") == "0" and angle(-0.5 * ANGLE_ROUND_OFF_DEG) == "0"
+    assert angle(2 * ANGLE_ROUND_OFF_DEG, ".3g") == "2e-09"  # just above: printed
+    assert angle(-0.9467, ".6g") == "-0.9467"
+    monkeypatch.chdir(tmp_path)
+    res = CliRunner().invoke(app, ["trim", "-o", "t.h5"])
+    assert res.exit_code == 0, res.output
+    rows = {line[:40].strip(): line[40:].split() for line in res.stdout.splitlines()[1:-1]}
+    assert rows["rudder 2 angle"] == ["0", "deg"]  # the symmetric vehicle's lateral rudder
+    assert "immersion fin 1" in rows
+    assert not any(stored in label for label in rows for stored in ("rudder_", "fin_"))
+    res = CliRunner().invoke(app, ["trim", "-o", "u.h5", "--json"])
+    import json
+
+    exact = {r["name"]: r["value"] for r in json.loads(res.stdout)["trim"]}
+    assert 0 < abs(exact["rudder 2 angle"]) < ANGLE_ROUND_OFF_DEG  # --json keeps the number
 
 
 def test_trim_like_table_without_header_aligns_numbers():
