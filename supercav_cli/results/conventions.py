@@ -88,8 +88,8 @@ def write_states(group, model, states, time, dim="time"):
     g = group.create_group("states")
     scales = [time_scale(g, time, name=dim)]
     for i, name in enumerate(model.state_names):
-        q = STATE.quantities[i]
-        write_dataset(g, name, states[:, i], q.unit, q.description, scales=scales)
+        state = STATE.quantities[i]
+        write_dataset(g, name, states[:, i], state.unit, state.description, scales=scales)
     return g
 
 

@@ -142,8 +142,8 @@ def maneuver_summary(model, run):
     if model.cavitation is not None:
         summary["sigma_range"] = [float(out["sigma"].min()), float(out["sigma"].max())]
         if "ventilation" in model.control_names:
-            q = sol.controls[:, model.control_index("ventilation")]
-            summary["peak_ventilation_m3_s"] = float(q.max())
+            gas_flow = sol.controls[:, model.control_index("ventilation")]
+            summary["peak_ventilation_m3_s"] = float(gas_flow.max())
     summary.update(fam.summary(run.maneuver_config, run.value, sol, out, run.verification))
     return summary, der
 
