@@ -71,8 +71,9 @@ def test_a_failed_case_does_not_end_its_chain_and_a_resume_solves_only_it(tmp_pa
     rows, _ = run_sweep(sweep, out)
     assert [rows[n]["converged"] for n in sorted(rows)] == [True, False, True]
     assert rows["case_002"]["verified"]
-    # duration_s is the maneuver's final time T (the optimum), not a wall time
-    assert abs(rows["case_002"]["duration_s"] - rows["case_000"]["duration_s"]) < 1e-6
+    # the same optimum: the maneuver's final time T of both 3 m dives
+    t_final = {name: row["duration_s"] for name, row in rows.items()}
+    assert t_final["case_002"] == pytest.approx(t_final["case_000"], abs=1e-6)
     with h5py.File(out, "r") as h5:
         assert not h5.attrs["converged"] and h5.attrs["cases_done"] == 3
         # the case after the failure went on from the 3 s case's step (one step to 2.5 s),

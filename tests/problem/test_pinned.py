@@ -171,11 +171,13 @@ def test_the_cavity_physics_variants_beside_the_paper(report):
     vent = summary("ventilated-dives")
     assert vent["peak_ventilation_m3_s"] > 0.4175  # more gas than the trim's to go deeper
     assert 0.01 - 1e-6 <= vent["sigma_range"][0] <= vent["sigma_range"][1] <= 0.025 + 1e-6
-    plane = summary("planing-dives")  # duration_s below: maneuver final times T, not wall times
+    plane = summary("planing-dives")
     assert plane["contact"] and plane["peak_planing_force_N"] > 100.0
-    assert plane["duration_s"] < summary("ventilated-dives")["duration_s"] + 1.0
     paper50 = [c for c in data["dives"]["cases"] if c["value"] == 50.0][0]["summary"]
-    assert plane["duration_s"] < paper50["duration_s"]  # planing lets the dive cut corners
+    # the maneuvers' final times T (the optimum of the plan)
+    t_plane, t_vent, t_paper = (s["duration_s"] for s in (plane, vent, paper50))
+    assert t_plane < t_vent + 1.0
+    assert t_plane < t_paper  # planing lets the dive cut corners
     delayed = summary("delayed-dives")
     assert delayed["min_transom_clearance_delayed_m"] == pytest.approx(0.01, abs=1e-3)
     assert not delayed["contact"]
