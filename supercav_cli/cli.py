@@ -206,7 +206,7 @@ def trim(
         elif not quiet:
             typer.echo(f"trim at {result.speed:g} m/s ({cfg.trim.extra_condition}, "
                        f"sigma = {model.sigma:g})")
-            from supercav_cli.plot.tables import angle, number, table
+            from supercav_cli.tables import angle, number, table
 
             rows = [(label, angle(value, ".6g") if unit == "deg" else number(value, ".6g"), unit)
                     for label, value, unit in results.trim_summary(model, result)]
@@ -224,7 +224,7 @@ def _progress(quiet, unit, name):
 
 def _print_summary(summary, path):
     from supercav_cli.families import family as family_of
-    from supercav_cli.plot.tables import number, plural
+    from supercav_cli.tables import number, plural
 
     def line(label, text):
         """A label in the 29-character column the families' summary_lines use too."""
@@ -591,7 +591,7 @@ def sweep(
 
         check_output(out, True, result_file=True)  # the sweep checks an existing one itself
         if dry_run:
-            _sweep_dry_run(file, out, resume or overwrite, json_out)
+            _sweep_dry_run(file, out, resume, overwrite, json_out)
             return
 
         from supercav_cli import interrupt
@@ -611,20 +611,17 @@ def sweep(
             _report_sweep(rows, out, wall, quiet, json_out, source=file)
 
 
-def _sweep_dry_run(file, out, may_exist, json_out, resolved=None, source=None):
+def _sweep_dry_run(file, out, resume, overwrite, json_out, resolved=None, source=None):
     """sweep --dry-run (and rerun --dry-run of a sweep output: ``resolved`` its stored
     configs, ``source`` the output read)."""
-    from supercav_cli.errors import OutputError
     from supercav_cli.sweep.runner import dry_run_sweep
+    from supercav_cli.tables import plural
 
-    if Path(out).exists() and not may_exist:  # what the run would refuse (sweep/runner.py)
-        raise OutputError(f"{out}: file exists; pass --resume to complete it or --overwrite "
-                          f"to start again")
-    about, cfg, first, sizes = dry_run_sweep(file, resolved)
+    about, cfg, first, sizes = dry_run_sweep(file, out, resume, overwrite, resolved)
     p = about["parameter"]
     unit = "" if p["unit"] in ("", "1") else f" {p['unit']}"
-    head = [f"{about['family']} over {p['name']} ({p['key']}): {about['cases']} cases in "
-            f"{len(about['chains'])} chains"]
+    head = [f"{about['family']} over {p['name']} ({p['key']}): "
+            f"{plural(about['cases'], 'case')} in {plural(len(about['chains']), 'chain')}"]
     head += [f"chain {i}: {', '.join(f'{v:g}' for v in chain)}{unit}"
              for i, chain in enumerate(about["chains"])]
     head.append(f"the NLPs and the maneuver config below are the first case's "
@@ -649,7 +646,7 @@ def _report_sweep(rows, out, wall, quiet, json_out, head=None, source=None):
     elif not quiet:
         if head:
             typer.echo(head)
-        from supercav_cli.plot.tables import number, table
+        from supercav_cli.tables import number, table
 
         cells = [[name, number(r["value"]),
                   ("verified" if r.get("verified") else "NOT VERIFIED" if r["converged"]
@@ -753,7 +750,7 @@ def _rerun_sweep(stored, out, workers, overwrite, quiet, json_out, extra, dry_ru
         sweep_file.write_text(info["sweep"])
         resolved = {"config": info["config"], "maneuver": info["maneuver"]}
         if dry_run:
-            _sweep_dry_run(sweep_file, out, overwrite, json_out, resolved, stored.path)
+            _sweep_dry_run(sweep_file, out, False, overwrite, json_out, resolved, stored.path)
             return
         with SweepProgress(quiet) as progress:
             rows, wall = run_sweep(sweep_file, out, workers, None, False, overwrite,
@@ -830,11 +827,12 @@ def report(
             planned = planned_sweeps(output, sweeps, resume, overwrite, physics, check=True)
             typer.echo(f"# dry run: nothing solved, nothing written (the report would be "
                        f"{output / 'report.md'})")
+            from supercav_cli.tables import plural
+
             for name, path, sweep, _ in planned:
-                n = len(sweep.cases())
-                typer.echo(f"{name}: {sweep.family} over {sweep.parameter}, {n} "
-                           f"case{'s' if n != 1 else ''} in {len(sweep.chains)} "
-                           f"chain{'s' if len(sweep.chains) != 1 else ''} ({path})")
+                typer.echo(f"{name}: {sweep.family} over {sweep.parameter}, "
+                           f"{plural(len(sweep.cases()), 'case')} in "
+                           f"{plural(len(sweep.chains), 'chain')} ({path})")
             total = sum(len(s.cases()) for _, _, s, _ in planned)
             typer.echo(f"# {len(planned)} sweeps, {total} cases")
             return
@@ -928,7 +926,7 @@ def verify(
 def fly_summary_lines(plan, runs, scenario_name, wall, summaries):
     """The lines `supercav fly` prints: one table row per controller (its columns as wide as
     their numbers), then the re-planning figures of a replan controller."""
-    from supercav_cli.plot.tables import number, plural, table
+    from supercav_cli.tables import number, plural, table
 
     first = next(iter(summaries.values()))
     unit = first["end_unit"]
@@ -956,6 +954,7 @@ def fly_summary_lines(plan, runs, scenario_name, wall, summaries):
 def _fly_dry_run(plan, plan_obj, out, sc, sc_path, runs, seed, names, json_out):
     """fly --dry-run: what would be flown, and in which worlds."""
     from supercav_cli.config.loader import dump_config
+    from supercav_cli.tables import plural
 
     p = plan_obj.family.primary
     what = {"family": plan_obj.family.name, p.name: plan_obj.value, "unit": p.unit,
@@ -968,8 +967,7 @@ def _fly_dry_run(plan, plan_obj, out, sc, sc_path, runs, seed, names, json_out):
     typer.echo(f"# dry run: nothing flown, nothing written (the output would be {out})")
     typer.echo(f"# {plan}: {plan_obj.family.name} to {p.name} {plan_obj.value:g} {p.unit}, "
                f"T = {plan_obj.t_final:.4f} s")
-    typer.echo(f"# {runs} run{'s' if runs != 1 else ''} (seed {seed}), each flown by "
-               f"{', '.join(names)}")
+    typer.echo(f"# {plural(runs, 'run')} (seed {seed}), each flown by {', '.join(names)}")
     typer.echo(f"# ---- scenario {sc_path} (resolved) ----")
     typer.echo(dump_config(sc).rstrip())
 

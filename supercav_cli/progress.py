@@ -18,6 +18,8 @@ import sys
 import time
 from dataclasses import dataclass
 
+from supercav_cli.tables import plural
+
 # plain lines: a heartbeat is printed only when nothing was printed for this many seconds
 HEARTBEAT_S = 5.0
 
@@ -41,10 +43,6 @@ def eta(solved, remaining, elapsed):
     if solved <= 0:
         return None
     return elapsed / solved * remaining
-
-
-def plural(n, word):
-    return f"{n} {word}{'' if n == 1 else 's'}"
 
 
 def case_label(parameter, value, unit):

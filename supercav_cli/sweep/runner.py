@@ -500,14 +500,15 @@ def chain_progress(sweep, output, parts_dir):
     return progress
 
 
-def dry_run_sweep(sweep_path, resolved=None):
-    """What `supercav sweep --dry-run` shows, nothing solved but a trim: the sweep checked
-    as a run checks it, its cases, the resolved configs and the NLPs of its first case
-    ({"family", "parameter", "chains", "cases"}, cfg, first case's maneuver config, [NlpSize])."""
+def dry_run_sweep(sweep_path, output, resume=False, overwrite=False, resolved=None):
+    """What `supercav sweep --dry-run` shows, nothing solved but a trim: the sweep and its
+    output checked as a run checks them (_checked_inputs), its cases, the resolved configs
+    and the NLPs of its first case ({"family", "parameter", "chains", "cases"}, cfg, first
+    case's maneuver config, [NlpSize])."""
     from supercav_cli import api
 
     sweep, sweep_path = load_sweep(sweep_path)
-    check_sweep(sweep, sweep_path)
+    _checked_inputs(sweep, sweep_path, output, resume, overwrite)
     cfg, model, mcfg, source = _configs(sweep, sweep_path, resolved)
     swept = sweep.swept()
     first = api.with_value(mcfg, swept.key, float(sweep.chains[0][0]), source)

@@ -10,7 +10,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from helpers.cli import SolveStarted, forbid_solves, maneuver_file
+from helpers.cli import SolveStarted, forbid_solves, small_dive
 from supercav_cli.cli import app
 
 N_STATES, N_PLANE_STATES, N_CONTROLS = 13, 7, 5  # x z u w q q0 q2; thrust and four fins
@@ -131,12 +131,7 @@ def test_sweep_dry_run_refuses_a_bad_value_and_a_taken_output(tmp_path, monkeypa
 
 @pytest.fixture(scope="module")
 def small_plan(tmp_path_factory):
-    d = tmp_path_factory.mktemp("dry")
-    m = maneuver_file(d, "m.yaml", **{"grid.intervals": 6, "continuation.intervals": 10,
-                                      "compiled_code.enabled": False})
-    res = invoke(["dive", "--depth", "3", "-m", str(m), "-o", str(d / "d.h5"), "-q"])
-    assert res.exit_code == 0, res.output
-    return d / "d.h5"
+    return small_dive(tmp_path_factory.mktemp("dry"), "d.h5")
 
 
 def test_rerun_dry_run_prints_the_stored_configs(small_plan, tmp_path, monkeypatch):

@@ -22,7 +22,7 @@ from supercav_cli.cli import app
 from supercav_cli.plot import figures as F
 from supercav_cli.plot.fly_figures import fly_figures
 from supercav_cli.results.plot_data import read_result
-from supercav_cli.plot.tables import ANGLE_ROUND_OFF_DEG, angle, number, plural, table
+from supercav_cli.tables import ANGLE_ROUND_OFF_DEG, angle, number, plural, table
 
 from helpers.cli import maneuver_file
 

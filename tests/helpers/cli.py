@@ -32,6 +32,22 @@ def maneuver_file(tmp_path, name, family="dive", **changes):
     return path
 
 
+def small_dive(folder, name="dive.h5", intervals=6, depth=3):
+    """A small stored dive (``intervals`` Radau intervals, interpreted code) written by the
+    command line into ``folder``: the plan that file, fly and dry-run tests read."""
+    from typer.testing import CliRunner
+
+    from supercav_cli.cli import app
+
+    m = maneuver_file(folder, "m.yaml", **{"grid.intervals": intervals,
+                                           "continuation.intervals": 10,
+                                           "compiled_code.enabled": False})
+    res = CliRunner().invoke(app, ["dive", "--depth", str(depth), "-m", str(m), "-o",
+                                   str(folder / name), "-q"])
+    assert res.exit_code == 0, res.output
+    return folder / name
+
+
 class SolveStarted(AssertionError):
     """Raised by ``forbid_solves`` when an NLP or an integrator is built."""
 

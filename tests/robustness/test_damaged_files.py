@@ -18,17 +18,13 @@ from typer.testing import CliRunner
 from supercav_cli.cli import app
 from supercav_cli.model.states import STATE
 
-from helpers.cli import forbid_solves, maneuver_file
+from helpers.cli import forbid_solves, small_dive
 
 
 @pytest.fixture(scope="module")
 def good(tmp_path_factory):
     d = tmp_path_factory.mktemp("good")
-    m = maneuver_file(d, "m.yaml", **{"grid.intervals": 6, "continuation.intervals": 10,
-                                      "compiled_code.enabled": False})
-    res = CliRunner().invoke(app, ["dive", "--depth", "3", "-m", str(m), "-o",
-                                   str(d / "good.h5"), "-q"])
-    assert res.exit_code == 0, res.output
+    small_dive(d, "good.h5")
     res = CliRunner().invoke(app, ["trim", "-o", str(d / "trim.h5"), "-q"])
     assert res.exit_code == 0, res.output
     return d

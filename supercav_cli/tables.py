@@ -1,7 +1,8 @@
 """Text tables of the command line (trim, maneuver summary, sweep, fly): numbers formatted one
 way everywhere, columns as wide as their widest cell, words that agree with their counts.
 
-No matplotlib here: the command line imports this module for every table it prints.
+Plain text only (no matplotlib, nothing of the library): the command line and the progress
+lines (progress.py) import it for every number they print.
 """
 
 import math
