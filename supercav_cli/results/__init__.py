@@ -16,21 +16,21 @@ The trim and maneuver functions are also reached as ``results.NAME`` (``results.
 ``open_result``) imports neither CasADi nor pydantic.
 """
 
-# the names of maneuver.py that ``results.NAME`` gives
-MANEUVER = ("trim_summary", "write_trim", "maneuver_summary", "write_maneuver",
-            "write_maneuver_group", "maneuver_attrs", "final_time_at_bound", "flight_attrs",
-            "flight_method", "not_converged_path", "not_verified_path", "StoredRun",
-            "load_stored_run", "read_trajectory", "stored_trajectory", "verify_file",
-            "simulator_for", "CONTINUATION_TIME")
+
+SUBMODULES = ("conventions", "maneuver", "sweep", "fly", "plot_data", "reader")
 
 
 def __getattr__(name):
-    if name in MANEUVER:
-        from supercav_cli.results import maneuver
-
-        return getattr(maneuver, name)
+    """``results.NAME``: a name of maneuver.py (or ``open_result``), imported on first use."""
     if name == "open_result":
         from supercav_cli.results.reader import open_result
 
         return open_result
+    import importlib
+
+    if not name.startswith("__") and name not in SUBMODULES:  # not the import machinery's
+        try:  # probes for a dunder or a submodule not imported yet: no CasADi for them
+            return getattr(importlib.import_module(f"{__name__}.maneuver"), name)
+        except AttributeError:
+            pass
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

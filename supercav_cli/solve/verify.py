@@ -166,8 +166,7 @@ def forward_batch(dynamics):
     forward derivative of, so CVODES' Jacobian of the 13 states comes from one call of the
     8-direction derivative and five of the one-direction one instead of thirteen of the
     latter: the same operations on the same numbers, once instead of per direction for
-    the shared nominal part (measured: the Jacobian time of the dive's flights halved, the
-    two flights 0.31 -> 0.25 s of CPU; a 16 or 13 batch bought nothing)."""
+    the shared nominal part (the figures: benchmarks/README.md, "Outside IPOPT")."""
     n = 1
     while 2 * n <= min(dynamics.size1_in(0), 64):
         n *= 2
