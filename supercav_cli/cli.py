@@ -853,6 +853,80 @@ def report(
 
 
 @app.command()
+def design(
+    file: str = typer.Argument(..., help="Design YAML: the vehicle numbers to optimize, the "
+                               "mission, the objective and constraints (a shipped name such "
+                               "as example.yaml works from any folder; `supercav schema "
+                               "design` has every key)."),
+    output: Optional[str] = typer.Option(None, "--output", "-o", help="HDF5 file. Default: "
+                                         "outputs/<design stem>-design.h5; the optimal model "
+                                         "config is written beside it as <stem>.config.yaml."),
+    overwrite: bool = OverwriteOpt,
+    quiet: bool = QuietOpt,
+    json_out: bool = JsonOpt,
+    dry_run: bool = Flag("--dry-run", help="Check the design file, its maneuvers, that every "
+                         "bound still trims, and the outputs; print the variables and exit "
+                         "(no maneuver solved)."),
+):
+    """Optimize the vehicle's numbers together with its maneuvers (docs/design.md).
+
+    Every leg of the mission is solved for the baseline, then the outer loop moves the
+    variables, re-solving every trim and leg warm at each step; the optimal vehicle's legs are
+    solved and flown as single maneuvers and written with the baseline's for comparison."""
+    with handled_errors(json_out, "design"):
+        from supercav_cli.config.loader import dump_yaml
+        from supercav_cli.design import run as design_run
+        from supercav_cli.design.variables import optimal_config_text
+        from supercav_cli.design import summary as design_summary
+        from supercav_cli.design.optimize import DesignFailed
+        from supercav_cli.io.files import check_output, write_text
+        from supercav_cli.results.design import write_design
+
+        mission, path = design_run.load_mission(file)
+        out = Path(output) if output is not None else \
+            Path("outputs") / f"{Path(path).stem}-design.h5"
+        check_output(out, overwrite, result_file=True)
+        config_out = out.with_suffix(".config.yaml")
+        check_output(config_out, overwrite)
+        design_run.check_bounds(mission)
+        if dry_run:
+            rows = [{"key": v.key, "baseline": b, "min": v.min, "max": v.max}
+                    for v, b in zip(mission.variables, design_run.start_values(mission))]
+            if json_out:
+                echo_json({"input": str(path), "output": str(out), "dry_run": True,
+                           "variables": rows, "legs": [leg.name for leg in mission.legs]})
+            else:
+                typer.echo(f"design {path}: {len(rows)} variables, legs "
+                           f"{', '.join(leg.name for leg in mission.legs)}")
+                typer.echo(dump_yaml({"variables": rows}).rstrip())
+                typer.echo(f"would write {out} and {config_out}")
+            return
+
+        def tell(k, values, ev):
+            if not quiet and not json_out:
+                shown = ", ".join(f"{v:.6g}" for v in values)
+                typer.echo(f"[{k}] J = {ev.objective:.6f} s at ({shown})", err=True)
+
+        try:
+            result = design_run.optimize(mission, design_run.evaluate_baseline(mission), tell)
+        except DesignFailed as exc:
+            fail(str(exc), EXIT_NO_SOLUTION)
+        write_design(out, result, mission, command_line(), overwrite)
+        write_text(config_out, optimal_config_text(result, mission.variables, path), overwrite)
+        verified = all(leg.verified for leg in result.optimum.legs)
+        code = 0 if result.success and verified else \
+            EXIT_NO_SOLUTION if not result.success else EXIT_NOT_VERIFIED
+        if json_out:
+            echo_json({"input": str(path), "output": str(out), "config": str(config_out),
+                       **design_summary.summary(result, mission)}, code)
+        elif not quiet:
+            typer.echo("\n".join(design_summary.lines(result, mission)))
+            typer.echo(f"wrote {out} and {config_out}")
+        if code:
+            raise typer.Exit(code)
+
+
+@app.command()
 def verify(
     file: Path = typer.Argument(..., help="A maneuver HDF5 file written by supercav."),
     tol: float = typer.Option(1e-9, help="Integrator tolerance (relative and absolute), "

@@ -23,6 +23,7 @@ GROUPS = (
     ("Maneuvers (-m NAME of the family's command)", "maneuvers/", None),
     ("Sweeps (supercav sweep NAME)", "sweeps/", None),
     ("Fly scenarios (supercav fly PLAN -s NAME)", "scenarios/", None),
+    ("Designs (supercav design NAME)", "designs/", None),
 )
 
 

@@ -27,6 +27,7 @@ def _model_classes():
     """{kind: (pydantic model, what the file is)}. The sweep file's model lives in a layer
     above config/ (supercav_cli/sweep/config.py): imported here, in a function, so that
     importing this module pulls in no solver code."""
+    from supercav_cli.config.design import Design
     from supercav_cli.config.scenario import Scenario
     from supercav_cli.config.schema import Environment, FinTable, ModelConfig, Vehicle
     from supercav_cli.families import FAMILIES
@@ -45,6 +46,7 @@ def _model_classes():
                                                  f"`supercav {name}`)")
     kinds["sweep"] = (SweepFile, "sweep file (`supercav sweep FILE`)")
     kinds["scenario"] = (Scenario, "fly scenario (`supercav fly PLAN -s FILE`)")
+    kinds["design"] = (Design, "design file (`supercav design FILE`)")
     return kinds
 
 

@@ -443,7 +443,7 @@ def path_exists(path):
 # ----------------------------------------------------------------------------- finding configs
 # The shipped folders a command looks names up in, and what their configs are called
 SHIPPED_FOLDERS = {"": "model config", "maneuvers/": "maneuver", "sweeps/": "sweep",
-                   "scenarios/": "scenario"}
+                   "scenarios/": "scenario", "designs/": "design"}
 # The first lines of every shipped config name its JSON Schema (configs/schemas/), whose file
 # name is the config's kind: "# yaml-language-server: $schema=../schemas/maneuver-dive.json"
 SCHEMA_LINE = re.compile(r"^#\s*yaml-language-server:\s*\$schema=(\S+)\s*$")
@@ -512,7 +512,7 @@ def shipped_kind(path):
 _KIND_NAMES = {"model": "a model config", "vehicle": "a vehicle file",
                "environment": "an environment file", "fin-table": "a fin table",
                "maneuver": "a maneuver file", "sweep": "a sweep file",
-               "scenario": "a fly scenario"}
+               "scenario": "a fly scenario", "design": "a design file"}
 _KIND_USE = {
     "model": "a model config goes with -c/--config",
     "vehicle": "a vehicle file is named in the vehicle: key of a model config (as in the "
@@ -524,12 +524,14 @@ _KIND_USE = {
     "maneuver": "a maneuver file goes with -m/--maneuver of its family's command",
     "sweep": "a sweep file is run with 'supercav sweep FILE'",
     "scenario": "a scenario goes with 'supercav fly PLAN -s FILE'",
+    "design": "a design file is run with 'supercav design FILE'",
 }
 _KIND_ALLOWED = {
     "model": "a model config with vehicle, environment and trim",
     "maneuver": "a maneuver file with family, its section and grid, bounds, ...",
     "sweep": "a sweep file with family, parameter and chains",
     "scenario": "a fly scenario with parameters, current, sensors, ...",
+    "design": "a design file with variables and mission",
 }
 
 
@@ -537,6 +539,7 @@ def _kind_keys():
     """The top-level keys of each kind of config file ('description' left out: several kinds
     have it). The sweep file's model (sweep/config.py) is in a layer above this module: its
     keys are written out here."""
+    from supercav_cli.config.design import Design
     from supercav_cli.config.scenario import Scenario
 
     keys = {"model": set(TOP_KEYS), "vehicle": set(Vehicle.model_fields),
@@ -545,7 +548,8 @@ def _kind_keys():
             "maneuver": set(ManeuverBase.model_fields) | {"family"} | set(FAMILIES),
             "sweep": {"family", "parameter", "chains", "settings", "after_failure", "maneuver",
                       "config"},
-            "scenario": set(Scenario.model_fields)}
+            "scenario": set(Scenario.model_fields),
+            "design": set(Design.model_fields) - {"config"}}
     return {kind: names - {"description"} for kind, names in keys.items()}
 
 
@@ -967,6 +971,17 @@ def load_scenario(path=None):
     data, lines = read_yaml(path)
     check_kind(data, "scenario", path)
     return validate(Scenario, data, path, lines), path
+
+
+def load_design(path):
+    """A `supercav design` file (config/design.py), validated, and its path; a name without
+    a folder is looked up among the shipped designs when no such file exists here."""
+    from supercav_cli.config.design import Design
+
+    path = find_config(path, "designs/")
+    data, lines = read_yaml(path)
+    check_kind(data, "design", path)
+    return validate(Design, data, path, lines), path, lines
 
 
 def scenario_from_yaml(text, source="scenario"):

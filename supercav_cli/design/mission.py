@@ -1,0 +1,215 @@
+"""A design evaluated: the vehicle's model and trim, every leg of the mission solved and
+flown, the objective and the design constraints (docs/design.md).
+
+Two ways to solve a leg:
+- as a single maneuver is solved (`supercav dive`): continuation, the target solve, mesh
+  refinement until the plan flies, the flight check (run/staged.run_family). From the trim
+  for the baseline; for the optimum with the continuation seeded by the optimizer's plan of
+  the leg, so that it refines and flies the optimum the optimizer found (a continuation
+  from the trim may end in another local optimum of a changed vehicle);
+- warm: the leg's NLP built for the new vehicle and solved from another design's plan of that
+  leg on that plan's mesh (``warm_solve``): what the optimizer's steps and finite differences
+  use. These are converged, not flown: the optimizer's path, not results.
+"""
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from supercav_cli.config.physics import build_model, cavity_clearance
+from supercav_cli.design import variables as dv
+from supercav_cli.problem.trim import TrimNotFound
+from supercav_cli.run.family_solver import build_maneuver
+from supercav_cli.run.staged import ManeuverNotConverged, run_family, trim as solve_trim
+from supercav_cli.solve.ocp_solver import OcpSolver
+
+# the value of a design constraint that cannot be computed (no trim): violated by far
+INFEASIBLE = -1e3
+
+
+@dataclass(frozen=True)
+class LegSpec:
+    """A leg of the mission as the design file and its maneuver file give it."""
+
+    name: str
+    maneuver_config: object  # the leg's validated maneuver config at the baseline
+    source: str  # the maneuver file
+    weight: float
+
+
+@dataclass(frozen=True)
+class ConstraintSpec:
+    """A design constraint: ``sense`` +1 for value >= limit, -1 for value <= limit."""
+
+    name: str
+    limit: float
+    sense: int
+    unit: str
+    label: str
+
+    def slack(self, value):
+        """>= 0 when kept (in the value's unit)."""
+        return self.sense * (value - self.limit)
+
+
+def constraint_specs(constraints):
+    """The design constraints the file asks for, plus the one every design keeps: a cavity
+    that encloses the hull (clearance >= 0)."""
+    specs = []
+    if constraints.min_cruise_margin is not None:
+        specs.append(ConstraintSpec("cruise_margin", constraints.min_cruise_margin, 1, "1",
+                                    "cruise margin 1 - alpha_p / alpha_p_critical at trim"))
+    if constraints.min_fin_immersion is not None:
+        specs.append(ConstraintSpec("fin_immersion", constraints.min_fin_immersion, 1, "1",
+                                    "least fin immersion at trim"))
+    specs.append(ConstraintSpec("cavity_clearance", constraints.min_cavity_clearance or 0.0,
+                                1, "m", "cavity radius at the transom minus the hull radius"))
+    if constraints.max_trim_thrust is not None:
+        specs.append(ConstraintSpec("trim_thrust", constraints.max_trim_thrust, -1, "N",
+                                    "thrust at trim"))
+    return specs
+
+
+@dataclass
+class LegResult:
+    name: str
+    duration: float  # s, nan when it failed
+    solution: object  # OcpSolution (None when it failed before a solve)
+    verified: bool
+    failure: str = ""  # why it does not count, in words
+    run: object = None  # the ManeuverRun of a full solve (written to the result file)
+    iterations: int = 0
+
+
+@dataclass
+class Evaluation:
+    values: np.ndarray  # of every design variable, in the file's units
+    cfg: object = None  # the model config of the design
+    model: object = None
+    trim: object = None
+    legs: list = field(default_factory=list)
+    trim_figures: dict = field(default_factory=dict)  # name -> value (constraints, thrust)
+    objective: float = math.nan
+    failure: str = ""  # "" when every leg converged and flies
+    wall_time: float = 0.0
+
+    @property
+    def ok(self):
+        return not self.failure
+
+    def durations(self):
+        return np.array([leg.duration for leg in self.legs])
+
+
+def trim_figures(cfg, model, tr):
+    """The numbers of a trim that the design constraints and the objective read."""
+    parts = model.evaluate(tr.state, tr.controls)
+    d_cavity, d_hull = cavity_clearance(cfg.vehicle, cfg.environment)
+    return {"cruise_margin": 1.0 - float(parts["alpha_p"]) / model.alpha_p_critical,
+            "fin_immersion": float(np.min(parts["immersion"])) if model.fins else 1.0,
+            "cavity_clearance": (d_cavity - d_hull) / 2,
+            "trim_thrust": float(tr.controls[model.control_index("thrust")]),
+            "trim_pitch_deg": math.degrees(tr.pitch)}
+
+
+def warm_solve(maneuver, mcfg, start):
+    """The leg's target NLP for a new vehicle, solved from ``start`` (an OcpSolution of the
+    leg for another design) on its mesh. Interpreted derivatives: compiling the blocks of every
+    new vehicle would cost more than its solve (the compiled code depends on the vehicle's
+    numbers). Not flown: a step of the optimizer, not a result (the optimum is solved and
+    flown as a single maneuver)."""
+    maneuver.set_parameter(mcfg.section_value())
+    if maneuver.set_stage is not None:
+        maneuver.set_stage(True)
+    cont = mcfg.continuation
+    separate = cont.transcription is not None or cont.intervals is not None
+    options = mcfg.solver.for_final_solve() if separate else mcfg.solver.ipopt()
+    tr = mcfg.transcription
+    solver = OcpSolver(maneuver.ocp, start.mesh, tr.scheme, options,
+                       time_scale=mcfg.final_time.guess, controls=tr.control_layout)
+    return solver.solve(start.trajectory)
+
+
+class Mission:
+    """The legs of a design file, evaluated for any values of its variables."""
+
+    def __init__(self, design, base_cfg, legs):
+        self.design, self.base_cfg, self.legs = design, base_cfg, legs
+        self.variables = design.variables
+        self.constraints = constraint_specs(design.constraints)
+        self.evaluations = 0
+
+    def configs(self, values):
+        """(model config, [leg maneuver configs]) of the design ``values``."""
+        cfg = dv.model_config(self.base_cfg, self.variables, values)
+        return cfg, [dv.maneuver_config(leg.maneuver_config, self.variables, values)
+                     for leg in self.legs]
+
+    def trim(self, values):
+        """(model config, model, trim) of the design; raises DesignInvalid or TrimNotFound."""
+        cfg = dv.model_config(self.base_cfg, self.variables, values)
+        model = build_model(cfg)
+        return cfg, model, solve_trim(cfg, model)
+
+    def evaluate(self, values, start=None, seeded=False):
+        """The design at ``values``: every leg solved as a single maneuver (``start`` None:
+        from scratch; ``seeded``: its continuation seeded with ``start``'s plan of the leg),
+        or warm from ``start``'s plans (the optimizer's steps)."""
+        began = time.perf_counter()
+        self.evaluations += 1
+        ev = Evaluation(np.array(values, float))
+        try:
+            ev.cfg, ev.model, ev.trim = self.trim(values)
+        except (dv.DesignInvalid, TrimNotFound) as exc:
+            ev.failure = str(exc)
+            return ev
+        ev.trim_figures = trim_figures(ev.cfg, ev.model, ev.trim)
+        _, mcfgs = self.configs(values)
+        for k, (leg, mcfg) in enumerate(zip(self.legs, mcfgs)):
+            warm = start.legs[k] if start is not None and start.legs[k].solution else None
+            if warm is None or seeded:
+                result = self._single(ev, leg, mcfg, warm)
+            else:
+                result = self._warm(ev, leg, mcfg, warm)
+            ev.legs.append(result)
+            if not result.verified and not ev.failure:
+                ev.failure = f"{leg.name}: {result.failure}"
+        if ev.ok:
+            thrust_kn = ev.trim_figures["trim_thrust"] / 1000.0
+            ev.objective = float(sum(leg.weight * r.duration for leg, r in
+                                     zip(self.legs, ev.legs))
+                                 + self.design.objective.trim_thrust_weight * thrust_kn)
+        ev.wall_time = time.perf_counter() - began
+        return ev
+
+    def _single(self, ev, leg, mcfg, seed):
+        """The leg as `supercav dive` solves it: continuation (from the trim, or from the
+        plan ``seed`` at the target), target solve, refinement, flight check."""
+        value = mcfg.section_value()
+        try:
+            run = run_family(ev.cfg, ev.model, mcfg, leg.source, [value], trim_result=ev.trim,
+                             seed=None if seed is None else (value, seed.solution))[0]
+        except ManeuverNotConverged as exc:
+            return LegResult(leg.name, math.nan, exc.run.solution, False,
+                             f"did not converge ({exc.run.solution.status})", exc.run)
+        failure = "" if run.verified else (
+            "; ".join(run.verification.failures()) or "does not fly")
+        return LegResult(leg.name, run.solution.t_final, run.solution, run.verified, failure,
+                         run, run.iterations_total)
+
+    def _warm(self, ev, leg, mcfg, warm):
+        man = build_maneuver(ev.model, ev.trim, mcfg, leg.source)
+        if man.ocp.memory is not None:  # the delayed cavity: its own staged route
+            return self._single(ev, leg, mcfg, warm)
+        solution = warm_solve(man, mcfg, warm.solution)
+        failure = "" if solution.success else f"IPOPT {solution.status}"
+        return LegResult(leg.name, solution.t_final if solution.success else math.nan,
+                         solution, solution.success, failure,
+                         iterations=int(solution.nlp.iterations))
+
+    def constraint_values(self, ev):
+        """{name: slack} of every design constraint (>= 0 kept); INFEASIBLE without a trim."""
+        return {c.name: (c.slack(ev.trim_figures[c.name]) if ev.trim_figures else INFEASIBLE)
+                for c in self.constraints}

@@ -1,0 +1,244 @@
+"""The design loop: the vehicle's numbers optimized over the mission (docs/design.md).
+
+A nested method. The outer problem
+
+    minimize    J(d) = sum_i w_i T_i(d) + w_thrust * thrust_trim(d) / 1 kN
+    subject to  d_min <= d <= d_max,  c_j(d) >= 0 (the design constraints at trim)
+
+is solved by SciPy's SLSQP on the variables divided by their scales; each evaluation of
+J(d) re-solves the trim and every leg warm from the plans of the design it was reached from
+(design/mission.py), so every value the optimizer sees is a converged plan that flies. The
+gradients are forward differences of those re-solved problems, stepped into the box.
+
+At the optimum, the sensitivities: dJ/dd_i by central differences, and the multipliers of the
+active bounds and constraints from the first-order optimality conditions (least squares over
+the active set): dJ*/d(bound) says what moving a bound would buy.
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+# a bound or a constraint counts as active within this fraction of the variable's scale
+ACTIVE = 1e-6
+
+
+class DesignFailed(Exception):
+    """The baseline, or the optimum, does not give converged plans that fly."""
+
+
+@dataclass
+class Sensitivities:
+    gradient: np.ndarray  # dJ/dd_i, s per unit of d_i (0 for a held variable)
+    lower: np.ndarray  # dJ*/d(min_i): > 0 when raising the min would cost
+    upper: np.ndarray  # dJ*/d(max_i): < 0 when raising the max would pay
+    constraints: dict  # name -> dJ*/d(limit) in s per unit of the limit
+    active: list  # words: which bounds and constraints hold the optimum
+
+
+@dataclass
+class DesignResult:
+    baseline: object  # Evaluation (full solves)
+    optimum: object  # Evaluation (full solves)
+    sensitivities: Sensitivities
+    history: list = field(default_factory=list)  # (iteration, values, objective)
+    status: str = ""
+    success: bool = False
+    iterations: int = 0
+    evaluations: int = 0
+    wall_time: float = 0.0
+
+
+class _Evaluator:
+    """Evaluations cached by their values; each warm from the nearest evaluated design."""
+
+    def __init__(self, mission, baseline):
+        self.mission, self.done = mission, {tuple(baseline.values): baseline}
+        self.centre = baseline
+
+    def __call__(self, values):
+        key = tuple(np.round(values, 15))
+        if key not in self.done:
+            self.done[key] = self.mission.evaluate(values, start=self.centre)
+        return self.done[key]
+
+    def accept(self, ev):
+        if ev.ok:
+            self.centre = ev
+
+
+class Scaled:
+    """The variables as the optimizer sees them: x = d / scale."""
+
+    def __init__(self, variables):
+        self.scale = np.array([v.typical_step() for v in variables])
+        self.lower = np.array([v.min for v in variables])
+        self.upper = np.array([v.max for v in variables])
+        self.free = np.array([not v.fixed for v in variables])
+
+    def to_values(self, x_free, template):
+        d = np.array(template, float)
+        d[self.free] = np.clip(x_free * self.scale[self.free], self.lower[self.free],
+                               self.upper[self.free])
+        return d
+
+    def to_x(self, d):
+        return np.asarray(d, float)[self.free] / self.scale[self.free]
+
+
+def _step_into_box(d, i, h, lower, upper):
+    """A forward step of ``h`` on variable i, backwards when it would leave the box."""
+    return h if d[i] + h <= upper[i] else -h
+
+
+def finite_difference(evaluate, d, i, h, lower, upper, read):
+    """d read(ev) / d d_i by a one-sided difference into the box (None: a side failed)."""
+    step = _step_into_box(d, i, h, lower, upper)
+    e = np.array(d, float)
+    e[i] += step
+    base, moved = evaluate(d), evaluate(e)
+    if not (base.ok and moved.ok):
+        return None
+    return (np.asarray(read(moved)) - np.asarray(read(base))) / step
+
+
+def central_difference(evaluate, d, i, h, lower, upper, read):
+    """d read(ev) / d d_i by central differences where the box allows, one-sided else."""
+    if d[i] - h < lower[i] or d[i] + h > upper[i]:
+        return finite_difference(evaluate, d, i, h, lower, upper, read)
+    lo, hi = np.array(d, float), np.array(d, float)
+    lo[i] -= h
+    hi[i] += h
+    a, b = evaluate(lo), evaluate(hi)
+    if not (a.ok and b.ok):
+        return None
+    return (np.asarray(read(b)) - np.asarray(read(a))) / (2 * h)
+
+
+def _read(mission):
+    """(objective, constraint slacks...) of an evaluation, as one vector."""
+    def read(ev):
+        slacks = mission.constraint_values(ev)
+        return np.array([ev.objective] + [slacks[c.name] for c in mission.constraints])
+    return read
+
+
+def sensitivities(mission, evaluate, optimum, step):
+    """Sensitivities of the optimal objective at ``optimum`` (module docstring)."""
+    sc = Scaled(mission.variables)
+    d, n = optimum.values, len(optimum.values)
+    read = _read(mission)
+    jac = np.zeros((1 + len(mission.constraints), n))
+    for i in np.flatnonzero(sc.free):
+        col = central_difference(evaluate, d, i, step * sc.scale[i], sc.lower, sc.upper, read)
+        jac[:, i] = np.nan if col is None else col
+    gradient, cons_grad = jac[0], jac[1:]
+    slacks = mission.constraint_values(optimum)
+    columns, owners, active = [], [], []
+    for i in np.flatnonzero(sc.free):
+        tol = ACTIVE * sc.scale[i] + 1e-12 * abs(d[i])
+        if d[i] - sc.lower[i] <= tol:
+            columns.append(np.eye(n)[i]), owners.append(("lower", i))
+            active.append(f"{mission.variables[i].key} at its min {sc.lower[i]:g}")
+        elif sc.upper[i] - d[i] <= tol:
+            columns.append(-np.eye(n)[i]), owners.append(("upper", i))
+            active.append(f"{mission.variables[i].key} at its max {sc.upper[i]:g}")
+    for j, c in enumerate(mission.constraints):
+        if abs(slacks[c.name]) <= 1e-6 * max(1.0, abs(c.limit)):
+            columns.append(cons_grad[j]), owners.append(("constraint", j))
+            active.append(f"{c.label} at its limit {c.limit:g} {c.unit}")
+    lower, upper = np.zeros(n), np.zeros(n)
+    by_constraint = {c.name: 0.0 for c in mission.constraints}
+    if columns and np.all(np.isfinite(gradient)):
+        # grad J = sum of multiplier * (gradient of the active constraint, as >= 0)
+        a = np.column_stack(columns)[sc.free]
+        mult = np.linalg.lstsq(a, gradient[sc.free], rcond=None)[0]
+        for m, (kind, k) in zip(np.maximum(mult, 0.0), owners):
+            if kind == "lower":
+                lower[k] = m
+            elif kind == "upper":
+                upper[k] = -m
+            else:
+                by_constraint[mission.constraints[k].name] = m * mission.constraints[k].sense
+    return Sensitivities(gradient, lower, upper, by_constraint, active)
+
+
+def optimize(mission, baseline, on_iteration=None):
+    """Optimize the design from ``baseline`` (an Evaluation of the start, full solves)."""
+    from scipy.optimize import minimize
+
+    began = time.perf_counter()
+    opt = mission.design.optimizer
+    sc = Scaled(mission.variables)
+    evaluate = _Evaluator(mission, baseline)
+    read = _read(mission)
+    j0 = baseline.objective
+    template = baseline.values
+    failed_value = 10.0  # the scaled objective of a design without a plan (baseline: 1)
+
+    def objective(x):
+        ev = evaluate(sc.to_values(x, template))
+        return ev.objective / j0 if ev.ok else failed_value
+
+    def slacks(x):
+        ev = evaluate(sc.to_values(x, template))
+        values = mission.constraint_values(ev)
+        return np.array([values[c.name] / _unit(c) for c in mission.constraints])
+
+    def jacobian(x):
+        d = sc.to_values(x, template)
+        ev = evaluate(d)
+        jac = np.zeros((1 + len(mission.constraints), int(sc.free.sum())))
+        for col, i in enumerate(np.flatnonzero(sc.free)):
+            h = opt.step * sc.scale[i]
+            g = finite_difference(evaluate, d, i, h, sc.lower, sc.upper, read)
+            jac[:, col] = 0.0 if g is None else g * sc.scale[i]
+        jac[0] /= j0
+        for j, c in enumerate(mission.constraints):
+            jac[1 + j] /= _unit(c)
+        evaluate.accept(ev)
+        return jac
+
+    history = [(0, baseline.values.copy(), baseline.objective)]
+
+    def record(x):
+        d = sc.to_values(x, template)
+        ev = evaluate(d)
+        evaluate.accept(ev)
+        history.append((len(history), d, ev.objective))
+        if on_iteration:
+            on_iteration(len(history) - 1, d, ev)
+
+    status, success, iterations = "start evaluated only", True, 0
+    best = baseline
+    if opt.max_iterations > 0 and sc.free.any():
+        cons = [{"type": "ineq", "fun": slacks, "jac": lambda x: jacobian(x)[1:]}] \
+            if mission.constraints else []
+        res = minimize(objective, sc.to_x(template), jac=lambda x: jacobian(x)[0],
+                       bounds=list(zip(sc.lower[sc.free] / sc.scale[sc.free],
+                                       sc.upper[sc.free] / sc.scale[sc.free])),
+                       constraints=cons, method="SLSQP", callback=record,
+                       options={"maxiter": opt.max_iterations, "ftol": opt.tolerance})
+        status, success, iterations = str(res.message), bool(res.success), int(res.nit)
+        best = evaluate(sc.to_values(res.x, template))
+        if not best.ok:
+            raise DesignFailed(f"the optimizer ended at a design without a plan that flies: "
+                               f"{best.failure}")
+    optimum = best if best is baseline else mission.evaluate(best.values, start=best,
+                                                             seeded=True)
+    if not optimum.ok:
+        raise DesignFailed(f"the optimal design, each leg solved as a single maneuver from "
+                           f"the optimizer's plan, gives no plan that flies: "
+                           f"{optimum.failure}")
+    evaluate.done[tuple(np.round(optimum.values, 15))] = optimum
+    evaluate.accept(optimum)
+    sens = sensitivities(mission, evaluate, optimum, opt.step)
+    return DesignResult(baseline, optimum, sens, history, status, success, iterations,
+                        mission.evaluations, time.perf_counter() - began)
+
+
+def _unit(constraint):
+    """A constraint's slack divided by this is of order one (N of thrust: per kN)."""
+    return 1000.0 if constraint.unit == "N" else 1.0
+
