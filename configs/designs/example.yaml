@@ -1,6 +1,6 @@
-# The vehicle's thrust limit and fin span chosen with its maneuvers: a 50 m dive and a
-# 90 deg turn, both from the trim at 85 m/s, minimizing the sum of their durations.
+# The thrust limit and fin span that make a 50 m dive and a 90 deg turn fastest.
 # yaml-language-server: $schema=../schemas/design.json
+# Both legs fly from the vehicle's own trim at 85 m/s; the objective is their summed duration.
 # Run: supercav design example.yaml   (a few minutes on two cores; docs/design.md)
 description: thrust limit and fin span for the 50 m dive and the 90 deg turn
 config: default.yaml          # the baseline model config (shipped name or a path)

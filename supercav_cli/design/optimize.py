@@ -173,13 +173,16 @@ def optimize(mission, baseline, on_iteration=None):
     sc = Scaled(mission.variables)
     evaluate = _Evaluator(mission, baseline)
     read = _read(mission)
-    j0 = baseline.objective
     template = baseline.values
-    failed_value = 10.0  # the scaled objective of a design without a plan (baseline: 1)
+    # the objective as SLSQP sees it: J / f_scale, f_scale the largest slope at the start
+    # (s per scaled unit), so that its first step is of the variables' scale instead of a
+    # step as small as the slopes (SLSQP starts from a unit Hessian); a design without a plan
+    # counts as ten times the baseline's J
+    f_scale = [baseline.objective]
 
     def objective(x):
         ev = evaluate(sc.to_values(x, template))
-        return ev.objective / j0 if ev.ok else failed_value
+        return (ev.objective if ev.ok else 10 * baseline.objective) / f_scale[0]
 
     def slacks(x):
         ev = evaluate(sc.to_values(x, template))
@@ -194,7 +197,7 @@ def optimize(mission, baseline, on_iteration=None):
             h = opt.step * sc.scale[i]
             g = finite_difference(evaluate, d, i, h, sc.lower, sc.upper, read)
             jac[:, col] = 0.0 if g is None else g * sc.scale[i]
-        jac[0] /= j0
+        jac[0] /= f_scale[0]
         for j, c in enumerate(mission.constraints):
             jac[1 + j] /= _unit(c)
         evaluate.accept(ev)
@@ -213,13 +216,17 @@ def optimize(mission, baseline, on_iteration=None):
     status, success, iterations = "start evaluated only", True, 0
     best = baseline
     if opt.max_iterations > 0 and sc.free.any():
+        x0 = sc.to_x(template)
+        slope = np.abs(jacobian(x0)[0]).max() * f_scale[0]
+        f_scale[0] = max(slope, 1e-6 * baseline.objective)
         cons = [{"type": "ineq", "fun": slacks, "jac": lambda x: jacobian(x)[1:]}] \
             if mission.constraints else []
-        res = minimize(objective, sc.to_x(template), jac=lambda x: jacobian(x)[0],
+        res = minimize(objective, x0, jac=lambda x: jacobian(x)[0],
                        bounds=list(zip(sc.lower[sc.free] / sc.scale[sc.free],
                                        sc.upper[sc.free] / sc.scale[sc.free])),
                        constraints=cons, method="SLSQP", callback=record,
-                       options={"maxiter": opt.max_iterations, "ftol": opt.tolerance})
+                       options={"maxiter": opt.max_iterations,
+                                "ftol": opt.tolerance * baseline.objective / f_scale[0]})
         status, success, iterations = str(res.message), bool(res.success), int(res.nit)
         best = evaluate(sc.to_values(res.x, template))
         if not best.ok:

@@ -47,7 +47,8 @@ def lines(result, mission):
     rows = [(v.key, number(b, ".6g"), number(o, ".6g"), f"[{v.min:g}, {v.max:g}]",
              _where(v, o), number(g, ".3g"))
             for v, b, o, g in zip(mission.variables, base.values, best.values, sens.gradient)]
-    out = table(("variable", "baseline", "optimal", "bounds", "", "dJ/dd"), rows, "<>>><>")
+    out = table(("variable", "baseline", "optimal", "bounds", "", "dJ/dd [s/unit]"), rows,
+                "<>>><>")
     rows = [(leg.name, f"{leg.weight:g}", f"{b.duration:.4f}", f"{o.duration:.4f}",
              "flies" if o.verified else "DOES NOT FLY")
             for leg, b, o in zip(mission.legs, base.legs, best.legs)]
@@ -60,8 +61,10 @@ def lines(result, mission):
                f"{tb['trim_pitch_deg']:.3f} -> {to['trim_pitch_deg']:.3f} deg, cruise margin "
                f"{tb['cruise_margin']:.3f} -> {to['cruise_margin']:.3f}")
     for c in mission.constraints:
-        out.append(f"constraint {c.label}: {to[c.name]:.4g} (limit {c.limit:g} {c.unit}), "
-                   f"dJ*/d(limit) = {sens.constraints[c.name]:.3g} s per {c.unit}")
+        unit = "" if c.unit == "1" else f" {c.unit}"
+        per = "per unit" if c.unit == "1" else f"per {c.unit}"
+        out.append(f"constraint {c.label}: {to[c.name]:.4g} (limit {c.limit:g}{unit}), "
+                   f"dJ*/d(limit) = {sens.constraints[c.name]:.3g} s {per}")
     for k, v in enumerate(mission.variables):
         for side, value in (("min", sens.lower[k]), ("max", sens.upper[k])):
             if value:

@@ -47,6 +47,8 @@ def vertical_view(case):
 
 
 def case_label(case):
+    if case.get("label"):  # a case that names itself (a design file: baseline, optimal)
+        return case["label"]
     p, v = case.get("parameter"), case.get("value")
     fam = FAMILIES.get(case.get("family"))
     par = fam.sweep_parameter(p) if fam and p else None
@@ -114,8 +116,8 @@ def _key(cases, fig, axes):
     if len(cases) <= LEGEND_MAX:
         handles = [Line2D([], [], color=c, lw=2) for c in colors]
         fig.legend(handles, [case_label(c) for c in cases], loc="outside right upper",
-                   title=parameter_label(cases[0]["family"], cases[0]["parameter"]),
-                   fontsize="small")
+                   title=cases[0].get("legend_title") or parameter_label(
+                       cases[0]["family"], cases[0]["parameter"]), fontsize="small")
     else:
         norm, cmap = scale
         from matplotlib.colors import ListedColormap

@@ -104,6 +104,16 @@ def plot_file(path, outdir=None, fmt="png", overwrite=False):
         except (KeyError, ValueError, IndexError, TypeError) as exc:
             raise ConfigError(f"{path}: damaged supercav fly file ({exc})") from None
         return save_figures(figs, outdir, path.stem, fmt, overwrite), None
+    if data["kind"] == "design":
+        from supercav_cli.plot.design_figures import design_figure_names, design_figures
+
+        check_targets(figure_paths(design_figure_names(data), outdir, path.stem,
+                                   fmt).values(), overwrite)
+        try:
+            figs = design_figures(data)
+        except (KeyError, ValueError, IndexError, TypeError) as exc:
+            raise ConfigError(f"{path}: damaged supercav design file ({exc})") from None
+        return save_figures(figs, outdir, path.stem, fmt, overwrite), None
     names = list(MANEUVER_FIGURES) + (["summary"] if data["kind"] == "sweep" else [])
     check_targets(figure_paths(names, outdir, path.stem, fmt).values(), overwrite)
     problem, check = flight_problem(path, data)  # after the targets: nothing flown in vain

@@ -208,6 +208,8 @@ def _read_result(path):
             raise ConfigError(f"{path}: a trim file holds a single point, nothing to plot")
         if kind == "sweep":
             return _read_sweep(h5, path, config_yaml)
+        if kind == "design":
+            return _read_design(h5, path, config_yaml)
         if kind == "fly":
             return _read_fly(h5, path, config_yaml)
         if kind not in FAMILIES:
@@ -251,6 +253,28 @@ def _read_sweep(h5, path, config_yaml):
         "sweep_text": _plain(h5.attrs.get("sweep", "")),
         "config": config_yaml,
     }
+
+
+def _read_design(h5, path, config_yaml):
+    """A design file: each leg's baseline and optimal plan (maneuver dicts labelled
+    "baseline" and "optimal"), the variables and legs tables, both model configs."""
+    baseline_yaml = _plain(h5.attrs.get("baseline_config", ""))
+    legs = {}
+    for name in h5["optimal"]:
+        pair = []
+        for which, yaml_text in (("baseline", baseline_yaml), ("optimal", config_yaml)):
+            case = read_maneuver_group(h5[f"{which}/{name}"], yaml_text, name=which)
+            case.update(label=f"{which} vehicle", legend_title="design",
+                        value=float(which == "optimal"))
+            pair.append(case)
+        legs[name] = pair
+    variables = _datasets(h5["design/variables"])
+    return {"kind": "design", "file": str(path), "name": path.stem, "legs": legs,
+            "variables": [_plain(k) for k in h5["design/variables/variable"][()]],
+            "variable_table": variables, "leg_table": _datasets(h5["design/legs"]),
+            "config": config_yaml, "baseline_config": baseline_yaml,
+            "objective": (float(h5.attrs["objective_baseline"]),
+                          float(h5.attrs["objective_optimal"]))}
 
 
 def _read_fly(h5, path, config_yaml):

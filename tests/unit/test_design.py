@@ -3,6 +3,8 @@ line, what is allowed), the configs of a design, a bound without a trim refused 
 the outer loop and its sensitivities on stand-in missions whose optimum is known by hand."""
 
 import math
+import os
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -239,3 +241,51 @@ def test_the_trim_figures_of_a_design_against_hand_numbers(model_config, model, 
     assert fig["fin_immersion"] == pytest.approx(min(parts["immersion"]), rel=1e-12)
     assert fig["trim_thrust"] == trim85.controls[0]
     assert fig["trim_pitch_deg"] == pytest.approx(math.degrees(trim85.pitch))
+
+
+# ----------------------------------------------------------------------------- the command line
+def invoke(args, cwd):
+    from typer.testing import CliRunner
+
+    from supercav_cli.cli import app
+
+    old = os.getcwd()
+    os.chdir(cwd)
+    try:
+        return CliRunner().invoke(app, [str(a) for a in args])
+    finally:
+        os.chdir(old)
+
+
+def test_the_dry_run_checks_everything_and_solves_no_maneuver(tmp_path):
+    import json
+
+    path = write(tmp_path, "variables:\n  - {key: vehicle.fins.span, min: 0.2, max: 0.3}\n"
+                 + DIVE_LEG)
+    res = invoke(["design", path, "--dry-run", "--json"], tmp_path)
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.output)
+    assert doc["command"] == "design" and doc["dry_run"] and doc["input"] == str(path)
+    assert doc["output"] == str(Path("outputs") / "design-design.h5")
+    assert doc["variables"] == [{"key": "vehicle.fins.span", "baseline": 0.25, "min": 0.2,
+                                 "max": 0.3}]
+    assert doc["legs"] == ["dive"]
+    assert not (tmp_path / "outputs").exists()  # nothing written
+
+
+def test_the_command_refuses_a_bad_design_file_with_exit_2_and_no_traceback(tmp_path):
+    path = write(tmp_path, "variables:\n  - {key: vehicle.fins.spam, min: 0.2, max: 0.3}\n"
+                 + DIVE_LEG)
+    res = invoke(["design", path], tmp_path)
+    assert res.exit_code == 2
+    assert "Traceback" not in res.output
+    assert f"supercav: error: {path}:2: variables.0.key" in res.output
+
+
+def test_the_command_refuses_an_output_that_exists_before_solving(tmp_path):
+    path = write(tmp_path, "variables:\n  - {key: vehicle.fins.span, min: 0.2, max: 0.3}\n"
+                 + DIVE_LEG)
+    (tmp_path / "d.config.yaml").write_text("keep me\n")
+    res = invoke(["design", path, "-o", tmp_path / "d.h5"], tmp_path)
+    assert res.exit_code == 4 and "exists" in res.output
+    assert (tmp_path / "d.config.yaml").read_text() == "keep me\n"

@@ -1,0 +1,113 @@
+"""`supercav design` end to end on a small mission (a 3 m dive on 6 intervals, interpreted
+code): the result file's layout, the optimal config beside it, the figures of the design
+file, and the refusal of an input before anything is solved."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+from helpers.cli import forbid_solves, maneuver_file
+
+
+def invoke(args, cwd):
+    from typer.testing import CliRunner
+
+    from supercav_cli.cli import app
+
+    old = os.getcwd()
+    os.chdir(cwd)
+    try:
+        return CliRunner().invoke(app, [str(a) for a in args])
+    finally:
+        os.chdir(old)
+
+
+def small_design(folder, iterations=3):
+    maneuver_file(folder, "small.yaml", **{"grid.intervals": 6, "continuation.intervals": 10,
+                                           "compiled_code.enabled": False, "dive.depth": 3.0})
+    path = folder / "small-design.yaml"
+    path.write_text(
+        "variables:\n"
+        "  - {key: vehicle.fins.span, min: 0.22, max: 0.28, scale: 0.01}\n"
+        "  - {key: vehicle.actuators.thrust.max, min: 33000.0, max: 33000.0}\n"
+        "mission:\n"
+        "  - {maneuver: small.yaml, name: shallow}\n"
+        "constraints: {min_cruise_margin: 0.2}\n"
+        f"optimizer: {{max_iterations: {iterations}, tolerance: 1.0e-6}}\n")
+    return path
+
+
+@pytest.fixture(scope="module")
+def design_run(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("design")
+    path = small_design(folder)
+    res = invoke(["design", path, "-o", folder / "d.h5", "--json"], folder)
+    return folder, res
+
+
+def test_the_design_command_writes_the_result_and_the_optimal_config(design_run):
+    from supercav_cli.config.loader import load_model_config
+    from supercav_cli.results.conventions import open_h5
+
+    folder, res = design_run
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.output)
+    assert [v["key"] for v in doc["variables"]] == ["vehicle.fins.span",
+                                                    "vehicle.actuators.thrust.max"]
+    span, thrust = doc["variables"]
+    assert 0.22 <= span["optimal"] <= 0.28 and thrust["optimal"] == 33000.0
+    assert thrust["gradient"] == 0.0  # a held variable has no gradient
+    assert doc["legs"][0]["name"] == "shallow" and doc["legs"][0]["verified"]
+    cfg = load_model_config(folder / "d.config.yaml")
+    assert cfg.vehicle.fins.span == pytest.approx(span["optimal"], rel=1e-9)
+    with open_h5(folder / "d.h5") as h5:
+        assert h5.attrs["kind"] == "design" and h5.attrs["verified"]
+        assert h5.attrs["objective_optimal"] <= h5.attrs["objective_baseline"] + 1e-9
+        assert np.allclose(h5["design/variables/optimal"][()],
+                           [span["optimal"], thrust["optimal"]])
+        assert list(h5["design/legs/leg"].asstr()[()]) == ["shallow"]
+        assert h5["design/constraints/limit"][0] == 0.2
+        assert h5["design/history"].shape[1] == 4  # iteration, objective, two values
+        for which in ("baseline", "optimal"):
+            g = h5[f"{which}/shallow"]
+            assert g.attrs["verified"] and "time" in g and "controls" in g
+            assert g["verification"].attrs["failures"] == ""
+        assert h5["optimal/shallow/solver"].attrs["final_time"] == pytest.approx(
+            doc["legs"][0]["duration_optimal_s"])
+
+
+def test_the_design_figures(design_run):
+    from matplotlib.figure import Figure
+
+    from supercav_cli.plot.design_figures import design_figures, vehicle_outline
+    from supercav_cli.results.plot_data import read_result
+
+    folder, res = design_run
+    data = read_result(folder / "d.h5")
+    figs = design_figures(data)
+    assert {"durations", "sensitivities", "side_view", "shallow-trajectory",
+            "shallow-controls"} <= set(figs)
+    assert all(isinstance(f, Figure) for f in figs.values())
+    bars = {p.get_gid(): p for p in figs["durations"].axes[0].patches}
+    assert bars["duration:optimal"].get_height() == pytest.approx(
+        data["leg_table"]["duration_optimal"][0])
+    # the side view draws each vehicle's fin at its span above the hull
+    for which in ("baseline", "optimal"):
+        text = data["baseline_config" if which == "baseline" else "config"]
+        _, _, _, _, fin, _ = vehicle_outline(text)
+        lines = [ln for ln in figs["side_view"].axes[0].lines if ln.get_gid() == f"{which}:fin"]
+        assert lines and np.ptp(lines[0].get_ydata()) == pytest.approx(fin[1][1] - fin[1][0])
+    res = invoke(["plot", folder / "d.h5", "-o", folder / "figs"], folder)
+    assert res.exit_code == 0, res.output
+    assert (folder / "figs" / "d-side_view.png").exists()
+    assert (folder / "figs" / "d-shallow-trajectory.png").exists()
+
+
+def test_a_bad_design_is_refused_before_anything_is_solved(tmp_path, monkeypatch):
+    path = small_design(tmp_path)
+    path.write_text(path.read_text().replace("vehicle.fins.span", "vehicle.fins.width"))
+    forbid_solves(monkeypatch)
+    res = invoke(["design", path, "-o", tmp_path / "d.h5"], tmp_path)
+    assert res.exit_code == 2 and "vehicle.fins.width" in res.output
+    assert not (tmp_path / "d.h5").exists()
