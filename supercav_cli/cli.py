@@ -908,7 +908,7 @@ def design(
                 typer.echo(f"[{k}] J = {ev.objective:.6f} s at ({shown})", err=True)
 
         try:
-            result = design_run.optimize(mission, design_run.evaluate_baseline(mission), tell)
+            result = design_run.solve(mission, path, tell)
         except DesignFailed as exc:
             fail(str(exc), EXIT_NO_SOLUTION)
         write_design(out, result, mission, command_line(), overwrite)

@@ -20,3 +20,7 @@ constraints:
   min_cruise_margin: 0.3      # 1 - alpha_p / alpha_p_critical at trim
   min_fin_immersion: 0.1      # wetted fraction of the least immersed fin's span at trim
 optimizer: {max_iterations: 20, tolerance: 1.0e-7, step: 1.0e-3}
+# Both vehicles' plans flown in the shipped dispersed world with the LQR tracker (same seed:
+# run k draws the same dispersions for both): a design that only wins in the nominal world
+# is not a better design. Remove to skip (about a minute).
+monte_carlo: {scenario: dispersed.yaml, runs: 20, controller: lqr, seed: 0}

@@ -15,6 +15,8 @@ A variable's key is a dotted path of the model config (as `supercav configs copy
 min == max holds it at that value.
 """
 
+from typing import Literal
+
 from pydantic import Field, model_validator
 
 from supercav_cli.config.schema import Count, FieldError, Finite, NonNegative, Positive, Range, \
@@ -89,6 +91,17 @@ class Optimizer(Strict):
         = 1e-3
 
 
+class MonteCarlo(Strict):
+    """Each leg's plan of both vehicles flown in a `supercav fly` scenario (docs/fly.md): a
+    design that only wins in the nominal world is not a better design."""
+
+    scenario: str = Field("dispersed.yaml", description="fly scenario: a shipped name or a "
+                          "path relative to the design file")
+    runs: Count(ge=1, le=10000) = Field(20, description="runs per leg and vehicle")
+    controller: Literal["open-loop", "lqr", "replan"] = "lqr"
+    seed: Count(ge=0) = 0
+
+
 class Design(Strict):
     description: str = ""
     config: str | None = Field(None, description="baseline model config (default: the "
@@ -98,6 +111,8 @@ class Design(Strict):
     objective: Objective = Objective()
     constraints: DesignConstraints = DesignConstraints()
     optimizer: Optimizer = Optimizer()
+    monte_carlo: MonteCarlo | None = Field(None, description="fly both vehicles' plans in a "
+                                           "scenario (unset: not flown)")
 
     @model_validator(mode="after")
     def _distinct(self):
@@ -125,5 +140,5 @@ class Design(Strict):
         return out
 
 
-__all__ = ["Count", "Design", "DesignConstraints", "DesignVariable", "Leg", "Objective",
-           "Optimizer"]
+__all__ = ["Count", "Design", "DesignConstraints", "DesignVariable", "Leg", "MonteCarlo",
+           "Objective", "Optimizer"]

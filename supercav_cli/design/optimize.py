@@ -48,6 +48,7 @@ class DesignResult:
     iterations: int = 0
     evaluations: int = 0
     wall_time: float = 0.0
+    monte_carlo: list = field(default_factory=list)  # design/monte_carlo.LegOdds per leg
 
 
 class _Evaluator:

@@ -10,7 +10,7 @@ from supercav_cli.config.loader import (_line_of, load_design, load_maneuver_con
                                         load_model_config, resolve_path)
 from supercav_cli.design import variables as dv
 from supercav_cli.design.mission import LegSpec, Mission
-from supercav_cli.design.optimize import DesignFailed, optimize  # noqa: F401 (cli)
+from supercav_cli.design.optimize import DesignFailed, optimize
 from supercav_cli.errors import ConfigError
 from supercav_cli.problem.trim import TrimNotFound
 
@@ -84,9 +84,20 @@ def evaluate_baseline(mission):
     return baseline
 
 
+def solve(mission, path, on_iteration=None):
+    """The DesignResult of a loaded, checked mission: the baseline, the optimizer, and with
+    ``monte_carlo`` set both vehicles flown in its scenario (design/monte_carlo.py)."""
+    result = optimize(mission, evaluate_baseline(mission), on_iteration)
+    if mission.design.monte_carlo is not None:
+        from supercav_cli.design.monte_carlo import fly_both
+
+        result.monte_carlo = fly_both(result, mission, Path(path).parent)
+    return result
+
+
 def run_design(path, on_iteration=None):
     """(DesignResult, Mission) of a design file; raises ConfigError (bad file, a bound
     without a trim) or DesignFailed (the baseline or the optimum gives no plan that flies)."""
     mission, path = load_mission(path)
     check_bounds(mission)
-    return optimize(mission, evaluate_baseline(mission), on_iteration), mission
+    return solve(mission, path, on_iteration), mission

@@ -28,6 +28,8 @@ def summary(result, mission):
                          "sensitivity": sens.constraints[c.name]}
                         for c in mission.constraints],
         "active": sens.active,
+        "monte_carlo": [{"leg": o.leg, "baseline": o.baseline, "optimal": o.optimal}
+                        for o in result.monte_carlo],
     }
 
 
@@ -69,6 +71,15 @@ def lines(result, mission):
         for side, value in (("min", sens.lower[k]), ("max", sens.upper[k])):
             if value:
                 out.append(f"held by {v.key} {side}: dJ*/d({side}) = {value:.3g} s per unit")
+    if result.monte_carlo:
+        mc = mission.design.monte_carlo
+        out.append(f"flown {mc.runs} times in {mc.scenario} ({mc.controller}):")
+        for o in result.monte_carlo:
+            b, p = o.baseline, o.optimal
+            out.append(f"  {o.leg}: success {b['successes']}/{b['runs']} baseline "
+                       f"[{b['wilson_low']:.2f}, {b['wilson_high']:.2f}], "
+                       f"{p['successes']}/{p['runs']} optimal "
+                       f"[{p['wilson_low']:.2f}, {p['wilson_high']:.2f}]")
     out.append(f"optimizer: {result.status} ({result.iterations} iterations, "
                f"{result.evaluations} evaluations, {result.wall_time:.0f} s)")
     return out

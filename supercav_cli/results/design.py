@@ -7,6 +7,7 @@
                               dJ*/d(limit)
     /design/legs              per leg: weight, baseline and optimal duration
     /design/history           the optimizer's iterates (objective, values)
+    /design/monte_carlo       per leg: success rates of both vehicles in the fly scenario
     /baseline/<leg>, /optimal/<leg>   each leg as a maneuver file's root has it (trajectory,
                               solver, verification): the layout of every maneuver file
 """
@@ -77,6 +78,23 @@ def write_design(path, result, mission, command_line, overwrite=False):
             "duration_baseline": (base.durations(), "s", "duration, baseline vehicle"),
             "duration_optimal": (best.durations(), "s", "duration, optimal vehicle"),
         }, dim="leg")
+        if result.monte_carlo:
+            mc = mission.design.monte_carlo
+            mg = g.create_group("monte_carlo")
+            columns = {}
+            for which in ("baseline", "optimal"):
+                for key, unit, what in (("success_rate", "1", "share of runs that met the end "
+                                         "condition"),
+                                        ("wilson_low", "1", "95 % Wilson interval, low"),
+                                        ("wilson_high", "1", "95 % Wilson interval, high"),
+                                        ("mean_miss", "1", "mean end-condition value")):
+                    columns[f"{key}_{which}"] = ([getattr(o, which)[key]
+                                                  for o in result.monte_carlo], unit,
+                                                 f"{what}, {which} vehicle")
+            conventions.write_columns(mg, [o.leg for o in result.monte_carlo], columns,
+                                      dim="leg")
+            conventions.write_attrs(mg, {"scenario": mc.scenario, "runs": mc.runs,
+                                         "controller": mc.controller, "seed": mc.seed})
         rows = [[k, j, *values] for k, values, j in result.history]
         conventions.write_table(g, "history", rows, ("iteration", "objective",
                                                      *[v.key for v in variables]),

@@ -34,7 +34,8 @@ def small_design(folder, iterations=3):
         "mission:\n"
         "  - {maneuver: small.yaml, name: shallow}\n"
         "constraints: {min_cruise_margin: 0.2}\n"
-        f"optimizer: {{max_iterations: {iterations}, tolerance: 1.0e-6}}\n")
+        f"optimizer: {{max_iterations: {iterations}, tolerance: 1.0e-6}}\n"
+        "monte_carlo: {scenario: dispersed.yaml, runs: 3, controller: lqr}\n")
     return path
 
 
@@ -75,6 +76,14 @@ def test_the_design_command_writes_the_result_and_the_optimal_config(design_run)
             assert g["verification"].attrs["failures"] == ""
         assert h5["optimal/shallow/solver"].attrs["final_time"] == pytest.approx(
             doc["legs"][0]["duration_optimal_s"])
+        mc = h5["design/monte_carlo"]
+        assert mc.attrs["runs"] == 3 and mc.attrs["controller"] == "lqr"
+        for which in ("baseline", "optimal"):
+            flown = doc["monte_carlo"][0][which]
+            assert flown["runs"] == 3 and 0 <= flown["successes"] <= 3
+            assert mc[f"success_rate_{which}"][0] == pytest.approx(flown["successes"] / 3)
+            assert mc[f"wilson_low_{which}"][0] <= flown["success_rate"] <= \
+                mc[f"wilson_high_{which}"][0]
 
 
 def test_the_design_figures(design_run):
