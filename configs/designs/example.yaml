@@ -7,7 +7,7 @@ config: default.yaml          # the baseline model config (shipped name or a pat
 # Each variable is a number of the model config by its dotted key, with its bounds (units
 # of the config: N, m). min == max holds it. scale: a typical change (default max - min).
 variables:
-  - {key: vehicle.actuators.thrust.max, min: 30000.0, max: 36000.0, scale: 1000.0}   # N
+  - {key: vehicle.actuators.thrust.max, min: 30000.0, max: 34000.0, scale: 1000.0}   # N
   - {key: vehicle.fins.span, min: 0.20, max: 0.30, scale: 0.01}                      # m
 # The legs: shipped maneuver files (or paths relative to this file), with numbers replaced
 # by `set:` and a weight on each duration in the objective.
@@ -18,7 +18,7 @@ objective:
   trim_thrust_weight: 0.0     # s per kN of cruise (trim) thrust added to the durations
 constraints:
   min_cruise_margin: 0.3      # 1 - alpha_p / alpha_p_critical at trim
-  min_fin_immersion: 0.1      # wetted fraction of the least immersed fin's span at trim
+  min_fin_immersion: 0.22     # wetted fraction of the least immersed fin's span at trim
 optimizer: {max_iterations: 20, tolerance: 1.0e-7, step: 1.0e-3}
 # Both vehicles' plans flown in the shipped dispersed world with the LQR tracker (same seed:
 # run k draws the same dispersions for both): a design that only wins in the nominal world

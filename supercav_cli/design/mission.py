@@ -114,12 +114,15 @@ def trim_figures(cfg, model, tr):
             "trim_pitch_deg": math.degrees(tr.pitch)}
 
 
-def warm_solve(maneuver, mcfg, start):
+def warm_solve(maneuver, mcfg, start, near=False):
     """The leg's target NLP for a new vehicle, solved from ``start`` (an OcpSolution of the
     leg for another design) on its mesh. Interpreted derivatives: compiling the blocks of every
     new vehicle would cost more than its solve (the compiled code depends on the vehicle's
     numbers). Not flown: a step of the optimizer, not a result (the optimum is solved and
-    flown as a single maneuver)."""
+    flown as a single maneuver). ``near``: the design is a small step from ``start``'s (a
+    finite difference), so IPOPT starts near the optimum (solve/ocp_solver.NEAR_OPTIMUM:
+    measured on the 50 m dive, a 1e-5 m step of the fin span took 19 iterations so and 161
+    from IPOPT's default start)."""
     maneuver.set_parameter(mcfg.section_value())
     if maneuver.set_stage is not None:
         maneuver.set_stage(True)
@@ -129,7 +132,7 @@ def warm_solve(maneuver, mcfg, start):
     tr = mcfg.transcription
     solver = OcpSolver(maneuver.ocp, start.mesh, tr.scheme, options,
                        time_scale=mcfg.final_time.guess, controls=tr.control_layout)
-    return solver.solve(start.trajectory)
+    return solver.solve(start.trajectory, near=near)
 
 
 class Mission:
@@ -153,10 +156,10 @@ class Mission:
         model = build_model(cfg)
         return cfg, model, solve_trim(cfg, model)
 
-    def evaluate(self, values, start=None, seeded=False):
+    def evaluate(self, values, start=None, seeded=False, near=False):
         """The design at ``values``: every leg solved as a single maneuver (``start`` None:
         from scratch; ``seeded``: its continuation seeded with ``start``'s plan of the leg),
-        or warm from ``start``'s plans (the optimizer's steps)."""
+        or warm from ``start``'s plans (the optimizer's steps; ``near``: a small step)."""
         began = time.perf_counter()
         self.evaluations += 1
         ev = Evaluation(np.array(values, float))
@@ -172,7 +175,7 @@ class Mission:
             if warm is None or seeded:
                 result = self._single(ev, leg, mcfg, warm)
             else:
-                result = self._warm(ev, leg, mcfg, warm)
+                result = self._warm(ev, leg, mcfg, warm, near)
             ev.legs.append(result)
             if not result.verified and not ev.failure:
                 ev.failure = f"{leg.name}: {result.failure}"
@@ -188,6 +191,9 @@ class Mission:
         """The leg as `supercav dive` solves it: continuation (from the trim, or from the
         plan ``seed`` at the target), target solve, refinement, flight check."""
         value = mcfg.section_value()
+        if seed is not None:  # a new vehicle: compiling its blocks would cost more than a solve
+            mcfg = mcfg.model_copy(update={"compiled_code": mcfg.compiled_code.model_copy(
+                update={"enabled": False})})
         try:
             run = run_family(ev.cfg, ev.model, mcfg, leg.source, [value], trim_result=ev.trim,
                              seed=None if seed is None else (value, seed.solution))[0]
@@ -199,11 +205,11 @@ class Mission:
         return LegResult(leg.name, run.solution.t_final, run.solution, run.verified, failure,
                          run, run.iterations_total)
 
-    def _warm(self, ev, leg, mcfg, warm):
+    def _warm(self, ev, leg, mcfg, warm, near=False):
         man = build_maneuver(ev.model, ev.trim, mcfg, leg.source)
         if man.ocp.memory is not None:  # the delayed cavity: its own staged route
             return self._single(ev, leg, mcfg, warm)
-        solution = warm_solve(man, mcfg, warm.solution)
+        solution = warm_solve(man, mcfg, warm.solution, near)
         failure = "" if solution.success else f"IPOPT {solution.status}"
         return LegResult(leg.name, solution.t_final if solution.success else math.nan,
                          solution, solution.success, failure,

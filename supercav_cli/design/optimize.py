@@ -49,6 +49,7 @@ class DesignResult:
     evaluations: int = 0
     wall_time: float = 0.0
     monte_carlo: list = field(default_factory=list)  # design/monte_carlo.LegOdds per leg
+    failed_evaluations: int = 0  # designs whose trim or a leg failed (the optimizer's path)
 
 
 class _Evaluator:
@@ -56,12 +57,13 @@ class _Evaluator:
 
     def __init__(self, mission, baseline):
         self.mission, self.done = mission, {tuple(baseline.values): baseline}
-        self.centre = baseline
+        self.centre, self.failed = baseline, 0
 
-    def __call__(self, values):
+    def __call__(self, values, near=False):
         key = tuple(np.round(values, 15))
         if key not in self.done:
-            self.done[key] = self.mission.evaluate(values, start=self.centre)
+            self.done[key] = self.mission.evaluate(values, start=self.centre, near=near)
+            self.failed += not self.done[key].ok
         return self.done[key]
 
     def accept(self, ev):
@@ -98,7 +100,7 @@ def finite_difference(evaluate, d, i, h, lower, upper, read):
     step = _step_into_box(d, i, h, lower, upper)
     e = np.array(d, float)
     e[i] += step
-    base, moved = evaluate(d), evaluate(e)
+    base, moved = evaluate(d), evaluate(e, near=True)
     if not (base.ok and moved.ok):
         return None
     return (np.asarray(read(moved)) - np.asarray(read(base))) / step
@@ -111,7 +113,7 @@ def central_difference(evaluate, d, i, h, lower, upper, read):
     lo, hi = np.array(d, float), np.array(d, float)
     lo[i] -= h
     hi[i] += h
-    a, b = evaluate(lo), evaluate(hi)
+    a, b = evaluate(lo, near=True), evaluate(hi, near=True)
     if not (a.ok and b.ok):
         return None
     return (np.asarray(read(b)) - np.asarray(read(a))) / (2 * h)
@@ -243,7 +245,8 @@ def optimize(mission, baseline, on_iteration=None):
     evaluate.accept(optimum)
     sens = sensitivities(mission, evaluate, optimum, opt.step)
     return DesignResult(baseline, optimum, sens, history, status, success, iterations,
-                        mission.evaluations, time.perf_counter() - began)
+                        mission.evaluations, time.perf_counter() - began,
+                        failed_evaluations=evaluate.failed)
 
 
 def _unit(constraint):

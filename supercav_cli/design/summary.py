@@ -1,5 +1,6 @@
 """A design result as printed lines and as the --json object (docs/commands.md)."""
 
+from supercav_cli.design.optimize import ACTIVE
 from supercav_cli.tables import number, table
 
 
@@ -10,6 +11,7 @@ def summary(result, mission):
         "status": result.status, "converged": result.success,
         "verified": all(leg.verified for leg in best.legs),
         "iterations": result.iterations, "evaluations": result.evaluations,
+        "failed_evaluations": result.failed_evaluations,
         "wall_time_s": result.wall_time,
         "objective": {"baseline": base.objective, "optimal": best.objective},
         "variables": [{"key": v.key, "min": v.min, "max": v.max,
@@ -36,9 +38,10 @@ def summary(result, mission):
 def _where(var, value):
     if var.fixed:
         return "held"
-    if value <= var.min:
+    tol = ACTIVE * var.typical_step()
+    if value <= var.min + tol:
         return "at min"
-    if value >= var.max:
+    if value >= var.max - tol:
         return "at max"
     return ""
 
@@ -80,6 +83,8 @@ def lines(result, mission):
                        f"[{b['wilson_low']:.2f}, {b['wilson_high']:.2f}], "
                        f"{p['successes']}/{p['runs']} optimal "
                        f"[{p['wilson_low']:.2f}, {p['wilson_high']:.2f}]")
+    failed = (f", {result.failed_evaluations} of them without a plan (stepped back)"
+              if result.failed_evaluations else "")
     out.append(f"optimizer: {result.status} ({result.iterations} iterations, "
-               f"{result.evaluations} evaluations, {result.wall_time:.0f} s)")
+               f"{result.evaluations} evaluations{failed}, {result.wall_time:.0f} s)")
     return out

@@ -293,6 +293,15 @@ class StoredRun:
     version: str
 
 
+def design_file_refused(path):
+    """The one line for a design file given where a single maneuver file is expected."""
+    return (f"{path}: a design file (supercav design), not a single maneuver file (allowed: "
+            f"a file of supercav dive, turn, track or climb); its legs, each already flown, "
+            f"are its groups /baseline/LEG and /optimal/LEG, and `-c "
+            f"{Path(path).with_suffix('.config.yaml')}` flies the optimal vehicle in any "
+            f"command")
+
+
 def load_stored_run(path):
     """The stored, fully resolved configs of a trim or maneuver file (not the paths named in
     its command line, which may have moved). ConfigError for anything else."""
@@ -304,6 +313,8 @@ def load_stored_run(path):
         raise ConfigError(f"{path}: damaged supercav result file "
                           f"({' '.join(str(exc).split())[:200]})") from None
     kind = str(attrs.get("kind", ""))
+    if kind == "design":
+        raise ConfigError(design_file_refused(path))
     if "config" not in attrs or kind not in ("trim", "sweep", *FAMILIES):
         raise ConfigError(f"{path}: not a supercav result file (no kind or config)")
     if kind == "sweep":  # its cases: results.sweep.stored_sweep
@@ -375,6 +386,8 @@ def _verify_file(path, tol):
             raise ConfigError(f"{path}: a sweep file (allowed: a single maneuver file; each "
                               f"case of a sweep is verified when it is solved, see its "
                               f"/case_NNN/verification)")
+        if h5.attrs.get("kind") == "design":
+            raise ConfigError(design_file_refused(path))
         if "config" not in h5.attrs or "states" not in h5:
             raise ConfigError(f"{path}: not a supercav result file (no config or states)")
         kind = h5.attrs.get("kind")

@@ -120,3 +120,12 @@ def test_a_bad_design_is_refused_before_anything_is_solved(tmp_path, monkeypatch
     res = invoke(["design", path, "-o", tmp_path / "d.h5"], tmp_path)
     assert res.exit_code == 2 and "vehicle.fins.width" in res.output
     assert not (tmp_path / "d.h5").exists()
+
+
+@pytest.mark.parametrize("command", [["verify"], ["fly", "--runs", "1"], ["rerun"]])
+def test_a_design_file_where_a_maneuver_file_belongs_is_refused_in_words(design_run, command):
+    folder, _ = design_run
+    res = invoke([command[0], folder / "d.h5", *command[1:]], folder)
+    assert res.exit_code == 2
+    assert "a design file (supercav design), not a single maneuver file" in res.output
+    assert "/optimal/LEG" in res.output and "Traceback" not in res.output

@@ -7,22 +7,27 @@ import json
 
 import numpy as np
 import pytest
-from helpers.cli import run_cli
+from helpers.cli import maneuver_file, run_cli
 
 pytestmark = pytest.mark.slow
 
-# The 50 m dive rides the thrust limit (33 kN) for part of the way: a higher limit shortens it
+# The 50 m dive rides the thrust limit (33 kN) for part of the way: a higher limit shortens it.
+# On 24 intervals (40 for the continuation) it still does, flies unrefined, and solves in a
+# third of the shipped dive's time.
 THRUST_DESIGN = """\
 description: the thrust limit of the 50 m dive
 variables:
   - {{key: vehicle.actuators.thrust.max, min: 30000.0, max: {upper}, scale: 1000.0}}
 mission:
-  - {{maneuver: dive.yaml, set: {{dive.depth: 50.0}}}}
+  - {{maneuver: dive24.yaml, set: {{dive.depth: 50.0}}}}
 optimizer: {{max_iterations: 20, tolerance: 1.0e-9, step: 1.0e-3}}
 """
 
 
 def design_file(folder, upper=34000.0, name="thrust.yaml"):
+    if not (folder / "dive24.yaml").exists():
+        maneuver_file(folder, "dive24.yaml", **{"grid.intervals": 24,
+                                                "continuation.intervals": 40})
     path = folder / name
     path.write_text(THRUST_DESIGN.format(upper=upper))
     return path
@@ -43,7 +48,8 @@ def test_the_baseline_is_the_single_maneuver_and_a_warm_re_solve_agrees(thrust_r
 
     result, mission, _ = thrust_result
     base = result.baseline
-    mcfg, source = api.load_maneuver("dive", overrides={"dive.depth": (50.0, "--depth")},
+    mcfg, source = api.load_maneuver("dive", mission.legs[0].source,
+                                     overrides={"dive.depth": (50.0, "--depth")},
                                      cfg=model_config)
     model = api.build_model(model_config)
     alone = api.run_maneuver(model_config, model, mcfg, source)
@@ -72,7 +78,7 @@ def test_the_bound_sensitivity_agrees_with_designs_re_solved_with_a_moved_bound(
     from supercav_cli.design.run import run_design
 
     result, mission, folder = thrust_result
-    delta = 200.0
+    delta = 20.0
     moved = {}
     for upper in (34000.0 - delta, 34000.0 + delta):
         other, _ = run_design(design_file(folder, upper, f"thrust-{upper:.0f}.yaml"))
@@ -80,8 +86,11 @@ def test_the_bound_sensitivity_agrees_with_designs_re_solved_with_a_moved_bound(
         moved[upper] = other.optimum.objective
     by_re_solves = (moved[34000.0 + delta] - moved[34000.0 - delta]) / (2 * delta)
     # the sensitivity is a one-sided difference of warm solves at the bound (step 1 N); the
-    # re-solved designs are full single-maneuver solves 400 N apart: 5 % covers the curvature
-    assert result.sensitivities.upper[0] == pytest.approx(by_re_solves, rel=0.05)
+    # re-solved designs are whole designs, their legs solved from scratch, 40 N apart (their
+    # durations repeat to ~1e-9 s, the difference is 1.7e-4 s). The duration's slope changes
+    # within a few hundred N (where the thrust-limited arcs of the plan change), so the
+    # moved bounds stay close: 2 % covers what is left of the curvature
+    assert result.sensitivities.upper[0] == pytest.approx(by_re_solves, rel=0.02)
 
 
 def test_the_written_config_reproduces_the_optimal_durations(thrust_result, tmp_path):
@@ -124,10 +133,10 @@ def test_the_command_line_writes_the_design_file_and_the_optimal_config(tmp_path
         assert h5.attrs["kind"] == "design"
         assert list(h5["design/variables/variable"].asstr()[...]) == [var["key"]]
         assert np.isclose(h5["design/variables/optimal"][0], 34000.0)
-        for group in ("baseline/dive", "optimal/dive"):
+        for group in ("baseline/dive24", "optimal/dive24"):
             assert h5[group].attrs["verified"]
             assert "states" in h5[group] or "time" in h5[group]
-        assert h5["optimal/dive/solver"].attrs["final_time"] == pytest.approx(
+        assert h5["optimal/dive24/solver"].attrs["final_time"] == pytest.approx(
             doc["legs"][0]["duration_optimal_s"])
     # a second run on the same output is refused before any solve (exit 4), nothing replaced
     before = out.read_bytes()

@@ -135,7 +135,7 @@ class StandIn:
                                       constraints=DesignConstraints())
         self.evaluations = 0
 
-    def evaluate(self, values, start=None, seeded=False):
+    def evaluate(self, values, start=None, seeded=False, near=False):
         self.evaluations += 1
         d = np.array(values, float)
         j = float(self.objective(d))
@@ -212,7 +212,7 @@ def test_a_failed_evaluation_is_not_an_optimum():
                 step=1e-6)
     original = m.evaluate
 
-    def evaluate(values, start=None, seeded=False):
+    def evaluate(values, start=None, seeded=False, near=False):
         ev = original(values, start)
         if math.isnan(ev.objective):
             ev.failure = "leg: did not converge"
