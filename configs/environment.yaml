@@ -17,6 +17,7 @@ cavitation:
   model: fixed
   cavity_pressure: fixed       # or: ventilated
   memory: quasi_steady         # or: delayed (docs/cavity-physics.md, section 3)
+  buoyancy: none               # or: impulse, each section rises with its age (section 5)
   depth: 20.0                  # m, depth of the trimmed flight at z = 0 (choice)
   min_submergence: 5.0         # m of water kept above the CG (ambient: a bound on z)
   atmospheric_pressure: 101325.0   # Pa

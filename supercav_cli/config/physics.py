@@ -44,7 +44,7 @@ def model_params(cfg):
         cav.min_submergence)
     environment = EnvironmentParams(env.water_density, env.gravity, env.kinematic_viscosity,
                                     env.cavitation_number, env.cavitator_drag_coefficient,
-                                    cavitation, cav.memory)
+                                    cavitation, cav.memory, cav.buoyancy)
     return ModelParams(vehicle, environment)
 
 

@@ -330,6 +330,10 @@ class Cavitation(Strict):
     # velocity) or delayed (each section stays where, and as, it was formed; needs the radau
     # transcription for the maneuver's own solves)
     memory: Literal["quasi_steady", "delayed"] = "quasi_steady"
+    # the cavity's buoyancy: none (the paper's) or impulse (each section rises with its age,
+    # Logvinovich's impulse estimate: about 7 mm at the transom at 85 m/s, sigma 0.02;
+    # docs/cavity-physics.md section 5), with any sigma model
+    buoyancy: Literal["none", "impulse"] = "none"
     depth: Range(0, 1000, lo_open=False, unit="m", doc="depth of the trimmed flight") = 20.0
     # m of water that an ambient-sigma plan keeps above the CG (a bound on z): nearer the
     # surface the cavity would be vented by the atmosphere, which no law here describes (a

@@ -114,15 +114,21 @@ def trim_figures(cfg, model, tr):
             "trim_pitch_deg": math.degrees(tr.pitch)}
 
 
+# IPOPT iterations of a start near the optimum before it is given up for a default start: a
+# finite-difference step converges in 10-60 iterations; one that wanders (measured on the
+# dive at its thrust limit: 1000 iterations for a 1 N step) is cut short
+NEAR_START_MAX_ITER = 150
+
+
 def warm_solve(maneuver, mcfg, start, near=False):
     """The leg's target NLP for a new vehicle, solved from ``start`` (an OcpSolution of the
     leg for another design) on its mesh. Interpreted derivatives: compiling the blocks of every
     new vehicle would cost more than its solve (the compiled code depends on the vehicle's
     numbers). Not flown: a step of the optimizer, not a result (the optimum is solved and
     flown as a single maneuver). ``near``: the design is a small step from ``start``'s (a
-    finite difference), so IPOPT starts near the optimum (solve/ocp_solver.NEAR_OPTIMUM:
+    finite difference), so IPOPT first starts near the optimum (solve/ocp_solver.NEAR_OPTIMUM:
     measured on the 50 m dive, a 1e-5 m step of the fin span took 19 iterations so and 161
-    from IPOPT's default start)."""
+    from IPOPT's default start), with NEAR_START_MAX_ITER, then from its default start."""
     maneuver.set_parameter(mcfg.section_value())
     if maneuver.set_stage is not None:
         maneuver.set_stage(True)
@@ -132,7 +138,15 @@ def warm_solve(maneuver, mcfg, start, near=False):
     tr = mcfg.transcription
     solver = OcpSolver(maneuver.ocp, start.mesh, tr.scheme, options,
                        time_scale=mcfg.final_time.guess, controls=tr.control_layout)
-    return solver.solve(start.trajectory, near=near)
+    if near:
+        solution = solver.solve(start.trajectory, max_iter=NEAR_START_MAX_ITER, near=True)
+        if solution.success:
+            return solution
+        spent = solution.nlp.iterations
+        solution = solver.solve(start.trajectory)
+        solution.nlp.iterations += spent
+        return solution
+    return solver.solve(start.trajectory)
 
 
 class Mission:

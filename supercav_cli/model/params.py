@@ -102,6 +102,7 @@ class EnvironmentParams:
     cavitator_drag_coefficient: float  # C_D0 of the disk at sigma = 0
     cavitation: CavitationParams = None  # None: sigma fixed everywhere (the paper's model)
     memory: str = "quasi_steady"  # or "delayed": the cavity sections remember (model/memory.py)
+    buoyancy: str = "none"  # or "impulse": each section rises with its age (model/cavity.py)
 
 
 @dataclass(frozen=True)

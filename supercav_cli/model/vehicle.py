@@ -227,6 +227,24 @@ class VehicleModel:
         _, d_max, l_c = self.cavity_size(sigma_d)
         return rot_t @ (origin - pos), rot_t @ e, d_max, l_c
 
+    def _risen(self, rot, v_n, cavity_at, delayed):
+        """Each station's cavity moved up (inertial e3) by the rise of the section there
+        (model/cavity.buoyant_rise). Its age is the advection time from the cavitator at the
+        present speed, as ``delays`` has it; the section was formed at the present speed
+        (quasi-steady) or at the cavitator's speed then (delayed), and ``cavity_at`` already
+        holds its length (of then, for the delayed cavity)."""
+        up = rot.T @ ca.DM([0.0, 0.0, 1.0])  # inertial up in body components
+        speed = ca.sqrt(ca.sumsqr(v_n) + 1e-12)
+        out = {}
+        for k, name in enumerate(self.MEMORY_STATIONS):
+            origin, axis, d_max, l_c = cavity_at[name]
+            age = self.memory_lengths()[k] / speed
+            formed_at = speed if delayed is None else \
+                ca.sqrt(ca.sumsqr(delayed[k][MEMORY.slices("v_N")]) + 1e-12)
+            rise = cavity.buoyant_rise(age, formed_at, l_c, self.g)
+            out[name] = (origin + up * rise, axis, d_max, l_c)
+        return out
+
     def loads(self, y, u, delayed=None):
         """Forces (body components) and moments about the CG by component, plus diagnostics.
         ``delayed``: None for the quasi-steady cavity, or the memory_quantities at t -
@@ -259,6 +277,8 @@ class VehicleModel:
             ages = self.delays(y)
             for k, name in enumerate(self.MEMORY_STATIONS):
                 cavity_at[name] = self.virtual_cavitator(y, delayed[k], ages[k])
+        if self.params.environment.buoyancy == "impulse":
+            cavity_at = self._risen(rot, v_n, cavity_at, delayed)
         out["immersion"] = []
         for fin in self.fins:
             dbar = fins.fin_immersion(fin, *cavity_at["fins"])
