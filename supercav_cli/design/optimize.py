@@ -7,10 +7,12 @@ A nested method. The outer problem
 
 is solved by SciPy's SLSQP on the variables divided by their scales; each evaluation of
 J(d) re-solves the trim and every leg warm from the plans of the design it was reached from
-(design/mission.py), so every value the optimizer sees is a converged plan that flies. The
-gradients are forward differences of those re-solved problems, stepped into the box.
+(design/mission.py), so every value the optimizer sees is a converged plan. The
+gradients are forward differences of those re-solved problems (a step may poke out of the
+box by its size: ``one_sided`` says why).
 
-At the optimum, the sensitivities: dJ/dd_i by central differences, and the multipliers of the
+At the optimum, the sensitivities: dJ/dd_i by central differences inside the box and outwards
+at a bound (the slope that moving the bound meets), and the multipliers of the
 active bounds and constraints from the first-order optimality conditions (least squares over
 the active set): dJ*/d(bound) says what moving a bound would buy.
 """
@@ -90,14 +92,13 @@ class Scaled:
         return np.asarray(d, float)[self.free] / self.scale[self.free]
 
 
-def _step_into_box(d, i, h, lower, upper):
-    """A forward step of ``h`` on variable i, backwards when it would leave the box."""
-    return h if d[i] + h <= upper[i] else -h
-
-
-def finite_difference(evaluate, d, i, h, lower, upper, read):
-    """d read(ev) / d d_i by a one-sided difference into the box (None: a side failed)."""
-    step = _step_into_box(d, i, h, lower, upper)
+def one_sided(evaluate, d, i, step, read):
+    """d read(ev) / d d_i by a difference of ``step`` (signed), or None when a side has no
+    plan. A step may leave the design's box by that much: the vehicle there is only
+    evaluated, never chosen, and a step that keeps an actuator limit's plan feasible
+    converges where one into the box has to move the plan off the limit first (measured: the
+    50 m dive at its 34 kN limit took 11 iterations a newton above it and failed after 1000
+    a newton below)."""
     e = np.array(d, float)
     e[i] += step
     base, moved = evaluate(d), evaluate(e, near=True)
@@ -106,16 +107,26 @@ def finite_difference(evaluate, d, i, h, lower, upper, read):
     return (np.asarray(read(moved)) - np.asarray(read(base))) / step
 
 
-def central_difference(evaluate, d, i, h, lower, upper, read):
-    """d read(ev) / d d_i by central differences where the box allows, one-sided else."""
-    if d[i] - h < lower[i] or d[i] + h > upper[i]:
-        return finite_difference(evaluate, d, i, h, lower, upper, read)
+def finite_difference(evaluate, d, i, h, read):
+    """d read(ev) / d d_i forwards, backwards when the forward side has no plan."""
+    forward = one_sided(evaluate, d, i, h, read)
+    return forward if forward is not None else one_sided(evaluate, d, i, -h, read)
+
+
+def bound_side_difference(evaluate, d, i, h, lower, upper, read, tol=0.0):
+    """The slope that a bound holding variable i sees: outwards at a bound (raising the max,
+    lowering the min: what moving it would buy), central inside the box; the other side or
+    one-sided when a side has no plan. ``tol``: how near a bound counts as on it."""
+    if d[i] >= upper[i] - tol or d[i] <= lower[i] + tol:
+        outwards = h if d[i] >= upper[i] - tol else -h
+        slope = one_sided(evaluate, d, i, outwards, read)
+        return slope if slope is not None else one_sided(evaluate, d, i, -outwards, read)
     lo, hi = np.array(d, float), np.array(d, float)
     lo[i] -= h
     hi[i] += h
     a, b = evaluate(lo, near=True), evaluate(hi, near=True)
     if not (a.ok and b.ok):
-        return None
+        return finite_difference(evaluate, d, i, h, read)
     return (np.asarray(read(b)) - np.asarray(read(a))) / (2 * h)
 
 
@@ -134,7 +145,8 @@ def sensitivities(mission, evaluate, optimum, step):
     read = _read(mission)
     jac = np.zeros((1 + len(mission.constraints), n))
     for i in np.flatnonzero(sc.free):
-        col = central_difference(evaluate, d, i, step * sc.scale[i], sc.lower, sc.upper, read)
+        col = bound_side_difference(evaluate, d, i, step * sc.scale[i], sc.lower, sc.upper,
+                                    read, ACTIVE * sc.scale[i])
         jac[:, i] = np.nan if col is None else col
     gradient, cons_grad = jac[0], jac[1:]
     slacks = mission.constraint_values(optimum)
@@ -198,7 +210,7 @@ def optimize(mission, baseline, on_iteration=None):
         jac = np.zeros((1 + len(mission.constraints), int(sc.free.sum())))
         for col, i in enumerate(np.flatnonzero(sc.free)):
             h = opt.step * sc.scale[i]
-            g = finite_difference(evaluate, d, i, h, sc.lower, sc.upper, read)
+            g = finite_difference(evaluate, d, i, h, read)
             jac[:, col] = 0.0 if g is None else g * sc.scale[i]
         jac[0] /= f_scale[0]
         for j, c in enumerate(mission.constraints):
@@ -241,9 +253,9 @@ def optimize(mission, baseline, on_iteration=None):
         raise DesignFailed(f"the optimal design, each leg solved as a single maneuver from "
                            f"the optimizer's plan, gives no plan that flies: "
                            f"{optimum.failure}")
-    evaluate.done[tuple(np.round(optimum.values, 15))] = optimum
-    evaluate.accept(optimum)
-    sens = sensitivities(mission, evaluate, optimum, opt.step)
+    # a fresh cache: the optimizer's evaluations sit on the meshes of its path, the optimum's
+    # on its own refined mesh, and a difference across two meshes measures the meshes
+    sens = sensitivities(mission, _Evaluator(mission, optimum), optimum, opt.step)
     return DesignResult(baseline, optimum, sens, history, status, success, iterations,
                         mission.evaluations, time.perf_counter() - began,
                         failed_evaluations=evaluate.failed)

@@ -150,17 +150,30 @@ class VehicleModel:
     def fin_deflection(self, fin, u):
         return sum(gain * u[self.control_index(c)] for c, gain in fin.mixing.items())
 
-    def cavitation_state(self, y, u):
+    def cavitator_speed(self, y):
+        """|v_N|, the cavitator's speed through the water (m/s)."""
+        v, omega = (y[sl] for sl in STATE.slices("velocity", "rate"))
+        return ca.norm_2(v + ca.cross(omega, ca.DM(self.geometry.r_cavitator)))
+
+    def ambient_pressure(self, y):
+        """p_inf (Pa) at the reference point's depth (ambient sigma only)."""
+        c = self.cavitation
+        depth = c.depth - y[STATE.index("z")]
+        return cavitation.ambient_pressure(depth, c.atmospheric_pressure, self.rho, self.g)
+
+    def cavitation_state(self, y, u, sigma=None):
         """(sigma, p_c) at the cavitator: the configured numbers (fixed sigma; p_c NaN) or
         expressions of (y, u). The depth is the reference point's (CG), so that the trim's
-        sigma is the configured one whatever its pitch (the cavitator is < 4 cm deeper)."""
+        sigma is the configured one whatever its pitch (the cavitator is < 4 cm deeper).
+        ``sigma``: a ventilated cavity's sigma given (the gas inventory's state, model/gas.py)
+        instead of the steady balance with the gas flow."""
         c = self.cavitation
         if c is None:
             return self.sigma, float("nan")
-        v, omega = (y[sl] for sl in STATE.slices("velocity", "rate"))
-        speed = ca.norm_2(v + ca.cross(omega, ca.DM(self.geometry.r_cavitator)))
-        depth = c.depth - y[STATE.index("z")]
-        p_inf = cavitation.ambient_pressure(depth, c.atmospheric_pressure, self.rho, self.g)
+        speed = self.cavitator_speed(y)
+        p_inf = self.ambient_pressure(y)
+        if sigma is not None:
+            return sigma, p_inf - sigma * cavitation.dynamic_pressure(speed, self.rho)
         if c.cavity_pressure == "fixed":
             return (cavitation.cavitation_number(p_inf, self.cavity_pressure, speed, self.rho),
                     self.cavity_pressure)
@@ -245,11 +258,11 @@ class VehicleModel:
             out[name] = (origin + up * rise, axis, d_max, l_c)
         return out
 
-    def loads(self, y, u, delayed=None):
+    def loads(self, y, u, delayed=None, sigma=None):
         """Forces (body components) and moments about the CG by component, plus diagnostics.
         ``delayed``: None for the quasi-steady cavity, or the memory_quantities at t -
         delays(y) per memory station for the delayed one (fins and transom see their own
-        sections)."""
+        sections). ``sigma``: see cavitation_state."""
         geo = self.geometry
         v, omega, q4 = (y[sl] for sl in STATE.slices("velocity", "rate", "attitude"))
         rot = rotation_matrix(q4)
@@ -257,7 +270,7 @@ class VehicleModel:
         delta_n = u[self.control_index("cavitator")]
 
         out = {"force": {}, "moment": {}}
-        out["sigma"], out["cavity_pressure"] = self.cavitation_state(y, u)
+        out["sigma"], out["cavity_pressure"] = self.cavitation_state(y, u, sigma)
         cd, d_max, l_c = self.cavity_size(out["sigma"])
 
         def add(name, force, point=None):  # a force at a point (None: at the CG)
@@ -302,11 +315,11 @@ class VehicleModel:
         add("gravity", gravity)  # acts at the CG: no moment
         return out
 
-    def derivative(self, y, u, delayed=None):
+    def derivative(self, y, u, delayed=None, sigma=None):
         """y' = z(y, u): Newton-Euler in body axes about the CG plus quaternion kinematics
-        (``delayed``: see loads)."""
+        (``delayed``, ``sigma``: see loads)."""
         v, omega, q4 = (y[sl] for sl in STATE.slices("velocity", "rate", "attitude"))
-        ld = self.loads(y, u, delayed)
+        ld = self.loads(y, u, delayed, sigma)
         force = sum(ld["force"].values(), ca.DM.zeros(3))
         moment = sum(ld["moment"].values(), ca.DM.zeros(3))
         inertia = ca.DM(self.inertia)
