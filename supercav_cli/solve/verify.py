@@ -288,16 +288,20 @@ def _pieces(trajectory):
     return out
 
 
-def fly(trajectory, simulator, local=False):
+def fly(trajectory, simulator, local=False, extra=None):
     """The flown states (N, ny) at the trajectory's points. ``local``: every interval starts
-    from the planned state at its start (per-interval errors) instead of the flown one."""
+    from the planned state at its start (per-interval errors) instead of the flown one.
+    ``extra``: the start of states the plan does not have, after its own (a simulator of a
+    richer world, e.g. model/gas.py's sigma): flown along, returned as further columns."""
     if getattr(simulator, "memory", False):  # a delay-differential flight (flight_memory.py)
         return simulator.fly(trajectory, local)
     states = np.asarray(trajectory.states, float)
-    out = np.empty_like(states)
-    out[0] = states[0]
+    extra = np.zeros(0) if extra is None else np.atleast_1d(np.asarray(extra, float))
+    out = np.empty((states.shape[0], states.shape[1] + extra.size))
+    out[0] = np.concatenate([states[0], extra])
     for start, rest, ua, ub, dt, grid in _pieces(trajectory):
-        y0 = states[start] if local else out[start]
+        y0 = np.concatenate([states[start], out[start, states.shape[1]:]]) if local \
+            else out[start]
         out[rest] = simulator.piece(y0, ua, ub, dt, grid)
     return out
 

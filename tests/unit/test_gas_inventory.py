@@ -170,3 +170,19 @@ def test_a_dive_at_constant_flow_moves_sigma_by_the_chain_rule(ventilated):
 def test_a_cavity_without_ventilation_has_no_gas_inventory(model):
     with pytest.raises(ValueError, match="ventilated cavity"):
         GasInventory(model)
+
+
+def test_a_flight_of_the_trim_in_the_gas_world_keeps_its_sigma(ventilated):
+    """solve/verify.fly with a state the plan does not have: the trimmed cruise, flown with
+    sigma as the gas balance's state, stays the algebraic flight and keeps its sigma."""
+    from supercav_cli.problem.maneuvers import trim_guess
+    from supercav_cli.solve.verify import Simulator, fly
+
+    cfg, model, tr, gas = ventilated
+    plan = trim_guess(model, tr, np.linspace(0, 1, 6), 1.0)
+    s0 = float(model.sigma_function(tr.state, tr.controls))
+    flown = fly(plan, Simulator(gas.dynamics, 1e-10, compiled=False), extra=s0)
+    algebraic = fly(plan, Simulator(model.dynamics, 1e-10, compiled=False))
+    assert flown.shape == (len(plan.states), len(tr.state) + 1)
+    np.testing.assert_allclose(flown[:, -1], s0, atol=1e-9)
+    np.testing.assert_allclose(flown[:, :-1], algebraic, atol=1e-7)
