@@ -3,24 +3,10 @@ code): the result file's layout, the optimal config beside it, the figures of th
 file, and the refusal of an input before anything is solved."""
 
 import json
-import os
 
 import numpy as np
 import pytest
-from helpers.cli import forbid_solves, maneuver_file
-
-
-def invoke(args, cwd):
-    from typer.testing import CliRunner
-
-    from supercav_cli.cli import app
-
-    old = os.getcwd()
-    os.chdir(cwd)
-    try:
-        return CliRunner().invoke(app, [str(a) for a in args])
-    finally:
-        os.chdir(old)
+from helpers.cli import forbid_solves, invoke, maneuver_file
 
 
 def small_design(folder, iterations=3):

@@ -14,6 +14,23 @@ def run_cli(args, cwd, timeout=600):
                           capture_output=True, text=True, timeout=timeout)
 
 
+def invoke(args, cwd):
+    """The command line in this process (typer's CliRunner) with ``cwd`` as the current
+    folder, as a user in that folder would run it."""
+    import os
+
+    from typer.testing import CliRunner
+
+    from supercav_cli.cli import app
+
+    old = os.getcwd()
+    os.chdir(cwd)
+    try:
+        return CliRunner().invoke(app, [str(a) for a in args])
+    finally:
+        os.chdir(old)
+
+
 def digest(path):
     return hashlib.sha256(path.read_bytes()).hexdigest()
 

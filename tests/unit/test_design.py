@@ -3,12 +3,12 @@ line, what is allowed), the configs of a design, a bound without a trim refused 
 the outer loop and its sensitivities on stand-in missions whose optimum is known by hand."""
 
 import math
-import os
 from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from helpers.cli import invoke
 
 from supercav_cli.config.design import Design, DesignConstraints, Optimizer
 from supercav_cli.design import variables as dv
@@ -244,19 +244,6 @@ def test_the_trim_figures_of_a_design_against_hand_numbers(model_config, model, 
 
 
 # ----------------------------------------------------------------------------- the command line
-def invoke(args, cwd):
-    from typer.testing import CliRunner
-
-    from supercav_cli.cli import app
-
-    old = os.getcwd()
-    os.chdir(cwd)
-    try:
-        return CliRunner().invoke(app, [str(a) for a in args])
-    finally:
-        os.chdir(old)
-
-
 def test_the_dry_run_checks_everything_and_solves_no_maneuver(tmp_path):
     import json
 
