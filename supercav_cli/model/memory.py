@@ -9,7 +9,8 @@ the equations; this module is their numeric form:
 - the section that holds a station P (the transom centre, a fin root) at time t is the one
   formed at the time s* < t when the cavitator passed P's plane: v_N(s*) . (P - r_N(s*)) = 0
   (the closest point of the cavitator's past path r_N(s), s <= t; bisection, then Newton);
-- its centre is r_N(s*), its axis the aft direction e = -v_N(s*) / |v_N(s*)|, its radius the
+- its centre is r_N(s*) (risen since by model/cavity.buoyant_rise with the cavity's buoyancy
+  on), its axis the aft direction e = -v_N(s*) / |v_N(s*)|, its radius the
   Munzer-Reichardt radius at the equivalent distance xi = |v_N(s*)| (t - s*) (the section's
   age times its formation speed) for sigma at s* (option A of the research notes: the
   pressure history after formation is not followed);
@@ -29,7 +30,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from supercav_cli.model import fins, planing
+from supercav_cli.model import cavity, fins, planing
 from supercav_cli.model.rotation import rotation_matrices
 from supercav_cli.model.states import STATE
 
@@ -160,6 +161,12 @@ def _virtual_cavitator(states, model, history, times, station, max_age):
     sigma = sigma * np.ones(len(times))  # a fixed sigma maps to one value
     sizes = np.array([[float(v) for v in model.cavity_size(s)[1:]] for s in np.unique(sigma)])
     sizes = sizes[np.searchsorted(np.unique(sigma), sigma)]
+    if model.params.environment.buoyancy == "impulse":  # the section has risen since
+        rise = np.array([float(cavity.buoyant_rise(a, v, length, model.g))
+                         for a, v, length in zip(age, speed, sizes[:, 1])])
+        up = np.outer(rise, [0.0, 0.0, 1.0])
+        origin, r_n = origin + up, r_n + up
+        offset = np.linalg.norm(p - r_n, axis=1)
     return to_body(origin - states[:, POS]), to_body(e), sizes, age, offset
 
 

@@ -108,3 +108,19 @@ def test_the_delayed_cavity_with_buoyancy_is_the_quasi_steady_one_in_straight_fl
     assert h == pytest.approx(float(buoyant_model.evaluate(y, u)["h_p"]), abs=1e-10)
     np.testing.assert_allclose(np.array(m.memory.immersion(*args).full()).ravel(),
                                buoyant_model.evaluate(y, u)["immersion"], atol=1e-10)
+
+
+def test_the_exact_delayed_check_sees_the_risen_section(buoyant_model, trim85):
+    """model/memory.delayed_cavity (the closest-point evaluation that checks a plan's
+    clearance) with buoyancy: in the straight trimmed flight, the quasi-steady risen cavity.
+    Its section's age is when the cavitator passed the transom's plane, which the pitched
+    body puts 3e-5 of the model's L / |v_N| away: 2 um of rise (1e-5 allowed)."""
+    from supercav_cli.model.memory import delayed_cavity, straight_history
+
+    history = straight_history(trim85.state, trim85.controls)
+    res = delayed_cavity(buoyant_model, np.linspace(0.0, 0.1, 3), history)
+    risen = float(buoyant_model.evaluate(trim85.state, trim85.controls)["h_p"])
+    np.testing.assert_allclose(res.h_p, risen, atol=1e-5)
+    np.testing.assert_allclose(res.quasi_steady_h_p, risen, atol=1e-12)
+    unrisen = float(buoyant_model.evaluate(trim85.state, trim85.controls)["h_p"]) + 7.33e-3
+    assert np.all(np.abs(res.h_p - unrisen) > 7e-3)  # the check does see the rise
