@@ -79,10 +79,14 @@ class Physics(Strict):
     """Truth-model physics the plan may not have used. ``sigma``: ``as_plan``, or
     ``ambient``: sigma from depth and speed with a fixed cavity pressure (the trim at the
     configured sigma; environment.cavitation's depth, pressures and band) for a plan made with
-    sigma fixed. (The delayed cavity as truth is not offered: its flight is a
+    sigma fixed. ``gas``: see below. (The delayed cavity as truth is not offered: its flight is a
     delay-differential one, which fly does not integrate.)"""
 
     sigma: Literal["as_plan", "ambient"] = "as_plan"
+    # the ventilated cavity's gas: as_plan (sigma follows the gas flow at once) or inventory
+    # (sigma a state of the gas balance, model/gas.py: the gas takes time to fill the cavity);
+    # inventory needs a plan with a ventilated cavity
+    gas: Literal["as_plan", "inventory"] = "as_plan"
 
 
 class Current(Strict):

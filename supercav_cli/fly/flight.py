@@ -149,19 +149,25 @@ class Flight:
     applied: np.ndarray  # (N, nu) the actuator positions the vehicle felt
     corrections: np.ndarray  # (samples, nu) the controller's held corrections
     finite: bool = True
+    sigma: np.ndarray = None  # (N,) the gas balance's sigma (a gas-inventory truth), else NaN
 
 
 class TruthFlight:
     """A truth model and its integrator, built once per world's parameters."""
 
-    def __init__(self, model, scenario, eta_index):
-        self.model, self.scenario = model, scenario
+    def __init__(self, model, scenario, eta_index, gas=None):
+        """``gas``: a model/gas.GasInventory of ``model``: sigma is then a state of the
+        flight, after the vehicle's states and the actuators' (``sigma_index``)."""
+        self.model, self.scenario, self.gas = model, scenario, gas
         act = scenario.actuators
         ny, nu = model.n_states, model.n_controls
         self.lag = act.time_constant > 0
         lo, hi = np.asarray(model.control_lower, float), np.asarray(model.control_upper, float)
         rate = np.asarray(model.control_rate, float)
         nz = ny + (nu if self.lag else 0)
+        self.actuators = slice(ny, nz)  # the actuator positions in z (lag only)
+        self.sigma_index = nz if gas is not None else None
+        nz += gas is not None
         z = ca.SX.sym("z", nz)
         p = ca.SX.sym("p", 2 * nu + 5)
         s = ca.SX.sym("s")
@@ -173,7 +179,7 @@ class TruthFlight:
                           ca.DM(np.where(np.isfinite(hi), hi, 1e30)))
         y = z[:ny]
         if self.lag:
-            u_act = z[ny:]
+            u_act = z[self.actuators]
             du = (cmd - u_act) / act.time_constant
             if act.saturation:
                 r = ca.DM(np.where(np.isfinite(rate), rate, 1e30))
@@ -184,9 +190,15 @@ class TruthFlight:
         scale = np.ones(nu)
         gain = ca.SX(scale)
         gain[eta_index] = eta
-        ydot = model.dynamics(y, u_in * gain)
+        if gas is None:
+            ydot = model.dynamics(y, u_in * gain)
+        else:  # the vehicle flies with the gas balance's sigma, which it drives
+            both = gas.dynamics(ca.vertcat(y, z[self.sigma_index]), u_in * gain)
+            ydot, sdot = both[:ny], both[ny]
         ydot = ca.vertcat(ydot[:POS.start], ydot[POS] + w, ydot[POS.stop:])
         rhs = ca.vertcat(ydot, du) if self.lag else ydot
+        if gas is not None:
+            rhs = ca.vertcat(rhs, sdot)
         integ = scenario.integration
         if integ.method == "cvodes":
             tol = integ.tolerance
@@ -294,6 +306,9 @@ def fly(plan, truth, world, controller, scenario):
     u_start = plan_at.start[0]
     if truth.lag:
         z = np.concatenate([z, u_start])
+    if truth.gas is not None:  # the cavity's gas in balance with the trim's flow at the start
+        z = np.concatenate([z, [float(truth.model.sigma_function(z[:ny], u_start))]])
+    sigma = np.full(len(times), np.nan)
     states, relative = np.empty((len(times), ny)), np.empty((len(times), ny))
     commanded, applied = np.empty((len(times), nu)), np.empty((len(times), nu))
     corrections = np.zeros((n_samples, nu))
@@ -312,7 +327,7 @@ def fly(plan, truth, world, controller, scenario):
             y_ref, u_ref = plan_at.states[k], plan_at.controls[k]
             x = error_of(y_true, y_ref)
             x_hat = x + world.sensor_bias + noise_scale * rng.standard_normal(N_ERROR)
-            actuators = z[ny:] if truth.lag else None
+            actuators = z[truth.actuators] if truth.lag else None
             if np.all(np.isfinite(x_hat)):
                 y_hat = compose_numeric(x_hat, y_ref)  # the measured state
                 corrections[k] = controller.correction(k, samples[k], x_hat, y_hat, u_ref,
@@ -323,14 +338,18 @@ def fly(plan, truth, world, controller, scenario):
         ua, ub = plan_at.start[i] + du, plan_at.end[i] + du
         states[i], relative[i] = _ground(z, current, ny), z[:ny]
         commanded[i] = ua
-        applied[i] = z[ny:] if truth.lag else truth.saturate(ua)
+        applied[i] = z[truth.actuators] if truth.lag else truth.saturate(ua)
+        if truth.gas is not None:
+            sigma[i] = z[truth.sigma_index]
         z = truth.step(z, ua, ub, b - a, current, eta)
         if not np.all(np.isfinite(z)):
             for a_ in (states, relative, commanded, applied):
                 a_[i + 1:] = np.nan
             return Flight(times, states, relative, commanded, applied, corrections,
-                          finite=False)
+                          finite=False, sigma=sigma)
     states[-1], relative[-1] = _ground(z, current, ny), z[:ny]
     commanded[-1] = commanded[-2]
-    applied[-1] = z[ny:] if truth.lag else truth.saturate(ub)
-    return Flight(times, states, relative, commanded, applied, corrections)
+    applied[-1] = z[truth.actuators] if truth.lag else truth.saturate(ub)
+    if truth.gas is not None:
+        sigma[-1] = z[truth.sigma_index]
+    return Flight(times, states, relative, commanded, applied, corrections, sigma=sigma)

@@ -251,6 +251,11 @@ def _durations(time):
     return np.append(np.diff(time), 0.0)
 
 
+def ventilated(model):
+    """Does the model's cavity take its gas from the control 'ventilation'?"""
+    return model.cavitation is not None and model.cavitation.cavity_pressure == "ventilated"
+
+
 def judge(plan, truth_model, scenario, flight):
     """The figures of one flight in the truth model (the module docstring)."""
     m = truth_model
@@ -273,7 +278,11 @@ def judge(plan, truth_model, scenario, flight):
     # cavity moves with it (velocities only matter here, the current is uniform)
     n = len(flight.time)
     applied = flight.applied
-    res = m.breakdown.map(n)(y=flight.relative.T, u=applied.T)
+    if flight.sigma is not None and np.all(np.isfinite(flight.sigma)):  # a gas-inventory world
+        res = m.breakdown_at_sigma().map(n)(y=flight.relative.T, u=applied.T,
+                                            sigma_in=flight.sigma)
+    else:
+        res = m.breakdown.map(n)(y=flight.relative.T, u=applied.T)
     h_p = np.array(res["h_p"].full()).ravel()
     nc = len(m.component_names)
     forces = np.array(res["forces"].full()).reshape(nc, n, 3)
@@ -305,6 +314,13 @@ class Study:
         # sigma from depth and speed in the truth model (scenario.physics.sigma: ambient)
         self.cavitation = ambient_cavitation(plan.cfg) \
             if scenario.physics.sigma == "ambient" else None
+        self.gas = scenario.physics.gas == "inventory"
+        if self.gas and not ventilated(plan.model):
+            from supercav_cli.errors import ConfigError
+
+            raise ConfigError("scenario physics.gas: inventory needs a plan with a ventilated "
+                              "cavity (allowed for this plan: as_plan; a ventilated plan is "
+                              "made with -c ventilated.yaml)")
 
     def truth(self, world_parameters):
         from supercav_cli.model.vehicle import VehicleModel
@@ -315,8 +331,13 @@ class Study:
                 self._truth.clear()
             model = VehicleModel(truth_params(self.plan.model.params, world_parameters,
                                               self.cavitation))
+            gas = None
+            if self.gas:
+                from supercav_cli.model.gas import GasInventory
+
+                gas = GasInventory(model)
             self._truth[key] = TruthFlight(model, self.scenario,
-                                           model.control_index("thrust"))
+                                           model.control_index("thrust"), gas)
         return self._truth[key]
 
     def run(self, seed, k):

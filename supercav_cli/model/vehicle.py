@@ -378,6 +378,17 @@ class VehicleModel:
             scale=np.array(MEMORY.scales),
             stations=self.MEMORY_STATIONS)
 
+    def breakdown_at_sigma(self):
+        """The breakdown (same outputs) with sigma an input: (y, u, sigma_in), for a flight
+        whose sigma is a state (model/gas.py)."""
+        y = ca.SX.sym("y", len(STATE))
+        u = ca.SX.sym("u", len(self.control_names))
+        s = ca.SX.sym("sigma")
+        return ca.Function("breakdown_at_sigma", [y, u, s],
+                           self._outputs(self.loads(y, u, sigma=s)), ["y", "u", "sigma_in"],
+                           ["forces", "moments", "immersion", "alpha_p", "h_p", "sigma",
+                            "cavity_pressure"])
+
     def _outputs(self, ld):
         """The breakdown's outputs from loads(): forces and moments (components x 3), fin
         immersions, alpha_p, h_p, sigma, p_c."""
