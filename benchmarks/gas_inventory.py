@@ -21,6 +21,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--depth", type=float, default=50.0)
     ap.add_argument("--plan", help="a stored ventilated maneuver file instead of solving one")
+    ap.add_argument("--supply", type=float, default=30.0,
+                    help="kg of gas carried (the vehicle's mass falls by the gas blown)")
     args = ap.parse_args(argv)
 
     from supercav_cli import api, results
@@ -51,6 +53,9 @@ def main(argv=None):
     algebraic = fly(trajectory, Simulator(model.dynamics, 1e-9))
     inventory = fly(trajectory, Simulator(gas.dynamics, 1e-9), extra=plan_sigma[0])
     flown_sigma = inventory[:, -1]
+    carried = GasInventory(model, supply=args.supply)
+    with_mass = fly(trajectory, Simulator(carried.dynamics, 1e-9),
+                    extra=carried.start(states[0], controls[0]))
     z, pos = STATE.index("z"), STATE.slices("position")
     tau0 = float(gas.time_constant(states[0], plan_sigma[0]))
     tau1 = float(gas.time_constant(states[-1], plan_sigma[-1]))
@@ -62,7 +67,11 @@ def main(argv=None):
           f"{plan_sigma[-1]:.5f}")
     print(f"sigma, gas inventory:    {flown_sigma.min():.5f} .. {flown_sigma.max():.5f}, end "
           f"{flown_sigma[-1]:.5f}; largest difference {np.abs(flown_sigma - plan_sigma).max():.5f}")
-    for name, flown in (("algebraic world", algebraic), ("gas-inventory world", inventory)):
+    print(f"gas blown over the dive: {with_mass[-1, -1]:.2f} kg of the {args.supply:g} kg "
+          f"carried ({100 * with_mass[-1, -1] / model.mass:.1f} % of the vehicle's "
+          f"{model.mass:g} kg)")
+    for name, flown in (("algebraic world", algebraic), ("gas-inventory world", inventory),
+                        ("gas-inventory world, mass falling", with_mass)):
         miss = np.linalg.norm(flown[-1, pos] - states[-1, pos])
         print(f"flown in the {name}: end position {miss:.3f} m from the plan's, depth error "
               f"{-(flown[-1, z] - states[-1, z]):+.3f} m")

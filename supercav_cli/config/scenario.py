@@ -87,6 +87,9 @@ class Physics(Strict):
     # (sigma a state of the gas balance, model/gas.py: the gas takes time to fill the cavity);
     # inventory needs a plan with a ventilated cavity
     gas: Literal["as_plan", "inventory"] = "as_plan"
+    # with gas: inventory, the gas the vehicle carries (kg; unset: its mass stays constant):
+    # the vehicle's mass falls by the gas blown, the flow stops when the supply is used up
+    gas_supply: Range(0, 1000, unit="kg", doc="gas carried at the start") | None = None
 
 
 class Current(Strict):

@@ -156,8 +156,9 @@ class TruthFlight:
     """A truth model and its integrator, built once per world's parameters."""
 
     def __init__(self, model, scenario, eta_index, gas=None):
-        """``gas``: a model/gas.GasInventory of ``model``: sigma is then a state of the
-        flight, after the vehicle's states and the actuators' (``sigma_index``)."""
+        """``gas``: a model/gas.GasInventory of ``model``: sigma (and the gas blown, with a
+        supply) are then states of the flight, after the vehicle's states and the actuators'
+        (from ``sigma_index``)."""
         self.model, self.scenario, self.gas = model, scenario, gas
         act = scenario.actuators
         ny, nu = model.n_states, model.n_controls
@@ -167,7 +168,7 @@ class TruthFlight:
         nz = ny + (nu if self.lag else 0)
         self.actuators = slice(ny, nz)  # the actuator positions in z (lag only)
         self.sigma_index = nz if gas is not None else None
-        nz += gas is not None
+        nz += 0 if gas is None else gas.n_extra
         z = ca.SX.sym("z", nz)
         p = ca.SX.sym("p", 2 * nu + 5)
         s = ca.SX.sym("s")
@@ -193,8 +194,8 @@ class TruthFlight:
         if gas is None:
             ydot = model.dynamics(y, u_in * gain)
         else:  # the vehicle flies with the gas balance's sigma, which it drives
-            both = gas.dynamics(ca.vertcat(y, z[self.sigma_index]), u_in * gain)
-            ydot, sdot = both[:ny], both[ny]
+            both = gas.dynamics(ca.vertcat(y, z[self.sigma_index:]), u_in * gain)
+            ydot, sdot = both[:ny], both[ny:]
         ydot = ca.vertcat(ydot[:POS.start], ydot[POS] + w, ydot[POS.stop:])
         rhs = ca.vertcat(ydot, du) if self.lag else ydot
         if gas is not None:
@@ -307,7 +308,7 @@ def fly(plan, truth, world, controller, scenario):
     if truth.lag:
         z = np.concatenate([z, u_start])
     if truth.gas is not None:  # the cavity's gas in balance with the trim's flow at the start
-        z = np.concatenate([z, [float(truth.model.sigma_function(z[:ny], u_start))]])
+        z = np.concatenate([z, truth.gas.start(z[:ny], u_start)])
     sigma = np.full(len(times), np.nan)
     states, relative = np.empty((len(times), ny)), np.empty((len(times), ny))
     commanded, applied = np.empty((len(times), nu)), np.empty((len(times), nu))

@@ -335,7 +335,7 @@ class Study:
             if self.gas:
                 from supercav_cli.model.gas import GasInventory
 
-                gas = GasInventory(model)
+                gas = GasInventory(model, supply=self.scenario.physics.gas_supply)
             self._truth[key] = TruthFlight(model, self.scenario,
                                            model.control_index("thrust"), gas)
         return self._truth[key]

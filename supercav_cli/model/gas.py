@@ -22,8 +22,10 @@ steady state. Linearized about it, sigma relaxes with the filling time constant
 
     tau = (dm/dsigma) / (rho_g dQ_leak/dsigma)          (both negative)
 
-about 1.7 s at 20 m and 85 m/s. Used by flights (benchmarks/gas_inventory.py), not by the
-planner: a plan still uses the algebraic cavity.
+about 1.8 s at 20 m and 85 m/s. The gas blown comes from a supply the vehicle carries: with a
+``supply`` its mass falls by the gas blown, m_blown' = rho_g Q. Used by flights
+(`supercav fly` with physics.gas: inventory, benchmarks/gas_inventory.py), not by the
+planner: a plan still uses the algebraic cavity and a constant mass.
 """
 
 import math
@@ -54,21 +56,31 @@ def leakage_flow(sigma, sigma_v, speed, cavitator_diameter, cd0, gamma):
         cavitator_diameter**2
 
 
-class GasInventory:
-    """Flight dynamics of a ventilated VehicleModel with sigma as a 14th state:
-    ``dynamics(y_aug, u)`` with y_aug = [y; sigma]; ``mass(y, sigma)`` the cavity's gas (kg);
-    ``time_constant(y, sigma)`` the filling time constant (s) of the linearization at fixed
-    y (module docstring)."""
+# the supply runs out over its last this much gas (kg): the flow falls linearly to zero at
+# the empty supply, so that it is never overdrawn and the integrator meets no jump
+SUPPLY_CUTOFF = 0.01
 
-    def __init__(self, model, temperature=293.15):
+
+class GasInventory:
+    """Flight dynamics of a ventilated VehicleModel with the gas as states:
+    ``dynamics(y_aug, u)`` with y_aug = [y; sigma] (and the gas blown so far, kg, when a
+    ``supply`` in kg is carried: the vehicle's mass falls by it, the configured mass being
+    the vehicle with its full supply; the flow stops when the supply is used up; the CG and
+    the inertia stay as configured). ``mass(y, sigma)``: the cavity's gas (kg);
+    ``time_constant(y, sigma)``: the filling time constant (s) of the linearization at fixed
+    y (module docstring); ``start(y, u)``: the extra states in balance with the flow."""
+
+    def __init__(self, model, temperature=293.15, supply=None):
         c = model.cavitation
         if c is None or c.cavity_pressure != "ventilated":
             raise ValueError("the gas inventory needs a ventilated cavity "
                              "(environment.cavitation.cavity_pressure: ventilated)")
-        self.model, self.temperature = model, temperature
+        self.model, self.temperature, self.supply = model, temperature, supply
+        self.n_extra = 1 if supply is None else 2
         d_n = model.params.vehicle.cavitator_diameter
         y = ca.SX.sym("y", model.n_states)
         s = ca.SX.sym("sigma")
+        blown = ca.SX.sym("blown")
         u = ca.SX.sym("u", model.n_controls)
         speed = model.cavitator_speed(y)
         p_inf = model.ambient_pressure(y)
@@ -78,13 +90,25 @@ class GasInventory:
         sigma_v = cavitation.cavitation_number(p_inf, c.vapour_pressure, speed, model.rho)
         leak = leakage_flow(s, sigma_v, speed, d_n, model.cd0, c.leakage_coefficient)
         flow = u[model.control_index("ventilation")]
-        ydot = model.derivative(y, u, sigma=s)
+        if supply is None:
+            ydot = model.derivative(y, u, sigma=s)
+        else:
+            flow = flow * ca.fmin(ca.fmax((supply - blown) / SUPPLY_CUTOFF, 0.0), 1.0)
+            ydot = model.derivative(y, u, sigma=s, mass=model.mass - blown)
         mass_rate = rho_g * (flow - leak)
         sdot = (mass_rate - ca.jacobian(mass, y) @ ydot) / ca.jacobian(mass, s)
-        self.dynamics = ca.Function("gas_dynamics", [ca.vertcat(y, s), u],
-                                    [ca.cse(ca.vertcat(ydot, sdot))], ["y", "u"], ["ydot"])
+        rates = [ydot, sdot] + ([] if supply is None else [rho_g * flow])
+        extra = [s] + ([] if supply is None else [blown])
+        self.dynamics = ca.Function("gas_dynamics", [ca.vertcat(y, *extra), u],
+                                    [ca.cse(ca.vertcat(*rates))], ["y", "u"], ["ydot"])
         self.mass = ca.Function("gas_mass", [y, s], [mass], ["y", "sigma"], ["mass"])
         tau = ca.jacobian(mass, s) / (rho_g * ca.jacobian(leak, s))
         self.time_constant = ca.Function("filling_time_constant", [y, s], [tau],
                                          ["y", "sigma"], ["tau"])
         self.leakage = ca.Function("leakage_flow", [y, s], [leak], ["y", "sigma"], ["q"])
+
+    def start(self, y, u):
+        """The extra states at the start: sigma in balance with the flow (the algebraic
+        cavity's), nothing blown yet."""
+        sigma = float(self.model.sigma_function(y, u))
+        return [sigma] if self.supply is None else [sigma, 0.0]

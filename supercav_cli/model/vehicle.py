@@ -258,11 +258,12 @@ class VehicleModel:
             out[name] = (origin + up * rise, axis, d_max, l_c)
         return out
 
-    def loads(self, y, u, delayed=None, sigma=None):
+    def loads(self, y, u, delayed=None, sigma=None, mass=None):
         """Forces (body components) and moments about the CG by component, plus diagnostics.
         ``delayed``: None for the quasi-steady cavity, or the memory_quantities at t -
         delays(y) per memory station for the delayed one (fins and transom see their own
-        sections). ``sigma``: see cavitation_state."""
+        sections). ``sigma``: see cavitation_state. ``mass``: the vehicle's mass when it
+        changes (the gas it has blown, model/gas.py), else the configured one."""
         geo = self.geometry
         v, omega, q4 = (y[sl] for sl in STATE.slices("velocity", "rate", "attitude"))
         rot = rotation_matrix(q4)
@@ -311,19 +312,21 @@ class VehicleModel:
         out["force"]["planing"], out["moment"]["planing"] = force, moment
         out["alpha_p"], out["h_p"] = alpha_p, h_p
 
-        gravity = rot.T @ ca.vertcat(0, 0, -self.mass * self.g)
+        mass = self.mass if mass is None else mass
+        gravity = rot.T @ ca.vertcat(0, 0, -mass * self.g)
         add("gravity", gravity)  # acts at the CG: no moment
         return out
 
-    def derivative(self, y, u, delayed=None, sigma=None):
+    def derivative(self, y, u, delayed=None, sigma=None, mass=None):
         """y' = z(y, u): Newton-Euler in body axes about the CG plus quaternion kinematics
-        (``delayed``, ``sigma``: see loads)."""
+        (``delayed``, ``sigma``, ``mass``: see loads; a changing mass leaves the CG and the
+        inertia as configured)."""
         v, omega, q4 = (y[sl] for sl in STATE.slices("velocity", "rate", "attitude"))
-        ld = self.loads(y, u, delayed, sigma)
+        ld = self.loads(y, u, delayed, sigma, mass)
         force = sum(ld["force"].values(), ca.DM.zeros(3))
         moment = sum(ld["moment"].values(), ca.DM.zeros(3))
         inertia = ca.DM(self.inertia)
-        v_dot = force / self.mass - ca.cross(omega, v)
+        v_dot = force / (self.mass if mass is None else mass) - ca.cross(omega, v)
         omega_dot = ca.DM(np.linalg.inv(self.inertia)) @ (moment - ca.cross(omega, inertia @ omega))
         r_dot = rotation_matrix(q4) @ v
         return ca.vertcat(v_dot, omega_dot, r_dot, quaternion_rate(q4, omega))

@@ -19,9 +19,10 @@ from supercav_cli.solve.verify import Simulator, fly
 POS = STATE.slices("position")
 
 
-def world(gas):
+def world(gas, supply=None):
     data = load_scenario("nominal.yaml")[0].model_dump()
     data["physics"]["gas"] = gas
+    data["physics"]["gas_supply"] = supply
     return Scenario.model_validate(data)
 
 
@@ -52,6 +53,10 @@ def test_the_gas_world_flight_is_the_plans_controls_flown_with_the_gas_balance(
     # and the gas does change the flight: the algebraic world ends elsewhere
     algebraic = Study(plan, world("as_plan"), ["open-loop"]).run(0, 0)["open-loop"]
     assert np.linalg.norm(algebraic.states[end, POS] - run.states[end, POS]) > 0.1  # 0.53 m
+    # carrying the gas: the vehicle gets lighter as it blows, and flies on finite
+    lighter = Study(plan, world("inventory", 20.0), ["open-loop"]).run(0, 0)["open-loop"]
+    assert lighter.finite
+    assert np.linalg.norm(lighter.states[end, POS] - run.states[end, POS]) > 1e-3
 
 
 def test_a_gas_world_needs_a_ventilated_plan(plan):

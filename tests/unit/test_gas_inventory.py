@@ -186,3 +186,38 @@ def test_a_flight_of_the_trim_in_the_gas_world_keeps_its_sigma(ventilated):
     assert flown.shape == (len(plan.states), len(tr.state) + 1)
     np.testing.assert_allclose(flown[:, -1], s0, atol=1e-9)
     np.testing.assert_allclose(flown[:, :-1], algebraic, atol=1e-7)
+
+
+def test_a_lighter_vehicle_rises_by_the_weight_it_lost(ventilated):
+    """At the trim, with m' < m: every force but gravity is the trim's, so the net force is
+    (m - m') g upwards and the vertical acceleration (m - m') g / m'."""
+    from supercav_cli.model.rotation import rotation_matrix
+    from supercav_cli.model.states import STATE
+
+    cfg, model, tr, gas = ventilated
+    ys, us = ca.SX.sym("y", len(tr.state)), ca.SX.sym("u", len(tr.controls))
+    lighter = model.mass - 12.0
+    f = ca.Function("f", [ys, us], [model.derivative(ys, us, mass=lighter)])
+    v_dot = np.array(f(tr.state, tr.controls).full()).ravel()[STATE.slices("velocity")]
+    rot = np.array(rotation_matrix(ca.DM(tr.state[STATE.slices("attitude")])).full())
+    assert (rot @ v_dot)[2] == pytest.approx(12.0 * cfg.environment.gravity / lighter, rel=1e-6)
+
+
+def test_the_supply_falls_by_the_gas_blown_and_runs_out(ventilated):
+    """The trimmed cruise flown 1 s with a 20 kg supply: the gas blown is rho_g Q t (the
+    cavity stays in balance to first order); with 0.5 kg the flow stops when it is used up."""
+    from supercav_cli.problem.maneuvers import trim_guess
+    from supercav_cli.solve.verify import Simulator, fly
+
+    cfg, model, tr, _ = ventilated
+    plan = trim_guess(model, tr, np.linspace(0, 1, 11), 1.0)
+    s0 = float(model.sigma_function(tr.state, tr.controls))
+    flow = tr.controls[model.control_index("ventilation")]
+    balance = Balance(cfg, float(np.linalg.norm(tr.state[:3])))
+    for supply, expected in ((20.0, balance.density(s0) * flow * 1.0), (0.5, 0.5)):
+        gas = GasInventory(model, supply=supply)
+        flown = fly(plan, Simulator(gas.dynamics, 1e-9, compiled=False),
+                    extra=gas.start(tr.state, tr.controls))
+        assert flown.shape[1] == len(tr.state) + 2
+        assert flown[-1, -1] == pytest.approx(expected, rel=2e-3)
+    assert balance.density(s0) * flow > 0.5  # the 0.5 kg supply is used up within the second
