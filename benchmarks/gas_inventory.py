@@ -1,13 +1,15 @@
 """Issue 31's question for the gas inventory (model/gas.py): is a plan made with the algebraic
 ventilated cavity still usable in a world whose cavity gas takes time to fill?
 
-Solves the shipped ventilated dive (configs/ventilated.yaml, `--depth`, default 50 m) as
-`supercav dive` does, flies its stored controls twice with the same integrator: in the
-plan's own model (the algebraic cavity) and with sigma a state of the gas balance, and prints
-sigma along both, the filling time constant at the start and at the end depth, the gas in
-the cavity and how far the gas-inventory flight ends from the plan.
+Solves a shipped maneuver with the ventilated cavity (configs/ventilated.yaml; `--family
+dive` with `--depth`, default 50 m, or `turn` or `track` at their shipped values) as the
+command line does, flies its stored controls with the same integrator in the plan's own
+model (the algebraic cavity), with sigma a state of the gas balance, and with the vehicle's
+mass falling by the gas blown too, and prints sigma along them, the filling time constant
+at the start and at the end, the gas in the cavity and blown, and how far each flight ends
+from the plan.
 
-    python benchmarks/gas_inventory.py [--depth 50] [--plan FILE.h5]
+    python benchmarks/gas_inventory.py [--family dive] [--depth 50] [--plan FILE.h5]
 """
 
 import argparse
@@ -19,7 +21,8 @@ import numpy as np
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--depth", type=float, default=50.0)
+    ap.add_argument("--family", default="dive", choices=("dive", "turn", "track", "climb"))
+    ap.add_argument("--depth", type=float, default=50.0, help="of a dive")
     ap.add_argument("--plan", help="a stored ventilated maneuver file instead of solving one")
     ap.add_argument("--supply", type=float, default=30.0,
                     help="kg of gas carried (the vehicle's mass falls by the gas blown)")
@@ -38,9 +41,8 @@ def main(argv=None):
         trajectory = results.stored_trajectory(args.plan, model)
     else:
         cfg, model = api.load_model("ventilated.yaml")
-        mcfg, source = api.load_maneuver("dive", overrides={"dive.depth": (args.depth,
-                                                                           "--depth")},
-                                         cfg=cfg)
+        overrides = {"dive.depth": (args.depth, "--depth")} if args.family == "dive" else None
+        mcfg, source = api.load_maneuver(args.family, overrides=overrides, cfg=cfg)
         run = api.run_maneuver(cfg, model, mcfg, source)
         print(f"plan: {'verified' if run.verified else 'NOT verified'}, T = "
               f"{run.solution.t_final:.4f} s ({time.perf_counter() - began:.1f} s)")
@@ -67,7 +69,7 @@ def main(argv=None):
           f"{plan_sigma[-1]:.5f}")
     print(f"sigma, gas inventory:    {flown_sigma.min():.5f} .. {flown_sigma.max():.5f}, end "
           f"{flown_sigma[-1]:.5f}; largest difference {np.abs(flown_sigma - plan_sigma).max():.5f}")
-    print(f"gas blown over the dive: {with_mass[-1, -1]:.2f} kg of the {args.supply:g} kg "
+    print(f"gas blown over the maneuver: {with_mass[-1, -1]:.2f} kg of the {args.supply:g} kg "
           f"carried ({100 * with_mass[-1, -1] / model.mass:.1f} % of the vehicle's "
           f"{model.mass:g} kg)")
     for name, flown in (("algebraic world", algebraic), ("gas-inventory world", inventory),

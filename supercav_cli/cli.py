@@ -923,6 +923,12 @@ def design(
             typer.echo("\n".join(design_summary.lines(result, mission)))
             typer.echo(f"wrote {out} and {config_out}")
         if code:
+            if not json_out:
+                why = (f"the optimizer did not converge ({result.status}, "
+                       f"{result.iterations} iterations)" if not result.success else
+                       "an optimal leg converged but does not fly")
+                typer.echo(f"supercav: error: {why}; the best design is written to {out}, "
+                           f"flagged converged = false", err=True)
             raise typer.Exit(code)
 
 

@@ -115,3 +115,17 @@ def test_a_design_file_where_a_maneuver_file_belongs_is_refused_in_words(design_
     assert res.exit_code == 2
     assert "a design file (supercav design), not a single maneuver file" in res.output
     assert "/optimal/LEG" in res.output and "Traceback" not in res.output
+
+
+def test_an_optimizer_stopped_by_its_iteration_limit_is_written_flagged_with_exit_3(tmp_path):
+    from supercav_cli.results.conventions import open_h5
+
+    path = small_design(tmp_path, iterations=1)
+    path.write_text(path.read_text().replace("monte_carlo:", "# monte_carlo:"))
+    res = invoke(["design", path, "-o", tmp_path / "d.h5", "-q"], tmp_path)
+    assert res.exit_code == 3, res.output
+    assert "supercav: error: the optimizer did not converge (Iteration limit" in res.output
+    with open_h5(tmp_path / "d.h5") as h5:
+        assert not h5.attrs["converged"]
+        assert "Iteration limit" in h5.attrs["solver_status"]
+        assert h5.attrs["verified"]  # its legs still fly: the best iterate, flagged
