@@ -874,11 +874,9 @@ def design(
     variables, re-solving every trim and leg warm at each step; the optimal vehicle's legs are
     solved and flown as single maneuvers and written with the baseline's for comparison."""
     with handled_errors(json_out, "design"):
-        from supercav_cli.config.loader import dump_yaml
         from supercav_cli.design import run as design_run
-        from supercav_cli.design.variables import optimal_config_text
-        from supercav_cli.design import summary as design_summary
         from supercav_cli.design.optimize import DesignFailed
+        from supercav_cli.design.variables import optimal_config_text
         from supercav_cli.io.files import check_output, write_text
         from supercav_cli.results.design import write_design
 
@@ -890,16 +888,7 @@ def design(
         check_output(config_out, overwrite)
         design_run.check_bounds(mission)
         if dry_run:
-            rows = [{"key": v.key, "baseline": b, "min": v.min, "max": v.max}
-                    for v, b in zip(mission.variables, design_run.start_values(mission))]
-            if json_out:
-                echo_json({"input": str(path), "output": str(out), "dry_run": True,
-                           "variables": rows, "legs": [leg.name for leg in mission.legs]})
-            else:
-                typer.echo(f"design {path}: {len(rows)} variables, legs "
-                           f"{', '.join(leg.name for leg in mission.legs)}")
-                typer.echo(dump_yaml({"variables": rows}).rstrip())
-                typer.echo(f"would write {out} and {config_out}")
+            _design_dry_run(mission, path, out, config_out, json_out)
             return
 
         def tell(k, values, ev):
@@ -913,23 +902,48 @@ def design(
             fail(str(exc), EXIT_NO_SOLUTION)
         write_design(out, result, mission, command_line(), overwrite)
         write_text(config_out, optimal_config_text(result, mission.variables, path), overwrite)
-        verified = all(leg.verified for leg in result.optimum.legs)
-        code = 0 if result.success and verified else \
-            EXIT_NO_SOLUTION if not result.success else EXIT_NOT_VERIFIED
-        if json_out:
-            echo_json({"input": str(path), "output": str(out), "config": str(config_out),
-                       **design_summary.summary(result, mission)}, code)
-        elif not quiet:
-            typer.echo("\n".join(design_summary.lines(result, mission)))
-            typer.echo(f"wrote {out} and {config_out}")
-        if code:
-            if not json_out:
-                why = (f"the optimizer did not converge ({result.status}, "
-                       f"{result.iterations} iterations)" if not result.success else
-                       "an optimal leg converged but does not fly")
-                typer.echo(f"supercav: error: {why}; the best design is written to {out}, "
-                           f"flagged converged = false", err=True)
-            raise typer.Exit(code)
+        _report_design(result, mission, path, out, config_out, quiet, json_out)
+
+
+def _design_dry_run(mission, path, out, config_out, json_out):
+    """What `supercav design --dry-run` prints: the variables at the start, the legs."""
+    from supercav_cli.config.loader import dump_yaml
+    from supercav_cli.design.run import start_values
+
+    rows = [{"key": v.key, "baseline": b, "min": v.min, "max": v.max}
+            for v, b in zip(mission.variables, start_values(mission))]
+    if json_out:
+        echo_json({"input": str(path), "output": str(out), "dry_run": True,
+                   "variables": rows, "legs": [leg.name for leg in mission.legs]})
+        return
+    typer.echo(f"design {path}: {len(rows)} variables, legs "
+               f"{', '.join(leg.name for leg in mission.legs)}")
+    typer.echo(dump_yaml({"variables": rows}).rstrip())
+    typer.echo(f"would write {out} and {config_out}")
+
+
+def _report_design(result, mission, path, out, config_out, quiet, json_out):
+    """What `supercav design` prints at the end, and its exit code (3: the optimizer did not
+    converge, 5: an optimal leg does not fly; the files are written either way)."""
+    from supercav_cli.design import summary as design_summary
+
+    verified = all(leg.verified for leg in result.optimum.legs)
+    code = 0 if result.success and verified else \
+        EXIT_NO_SOLUTION if not result.success else EXIT_NOT_VERIFIED
+    if json_out:
+        echo_json({"input": str(path), "output": str(out), "config": str(config_out),
+                   **design_summary.summary(result, mission)}, code)
+    elif not quiet:
+        typer.echo("\n".join(design_summary.lines(result, mission)))
+        typer.echo(f"wrote {out} and {config_out}")
+    if code:
+        if not json_out:
+            why = (f"the optimizer did not converge ({result.status}, {result.iterations} "
+                   f"iterations)" if not result.success else
+                   "an optimal leg converged but does not fly")
+            typer.echo(f"supercav: error: {why}; the best design is written to {out}, "
+                       f"flagged converged = false", err=True)
+        raise typer.Exit(code)
 
 
 @app.command()

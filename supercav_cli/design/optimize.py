@@ -179,71 +179,85 @@ def sensitivities(mission, evaluate, optimum, step):
     return Sensitivities(gradient, lower, upper, by_constraint, active)
 
 
-def optimize(mission, baseline, on_iteration=None):
-    """Optimize the design from ``baseline`` (an Evaluation of the start, full solves)."""
-    from scipy.optimize import minimize
+class OuterProblem:
+    """The outer problem as SLSQP sees it: the free variables over their scales, the
+    objective J / f_scale and the constraint slacks (per kN for thrust), their Jacobian by
+    forward differences, every evaluation cached (_Evaluator). f_scale is the largest slope
+    at the start (s per scaled unit), so that SLSQP's first step, from a unit Hessian, is of
+    the variables' scale instead of as small as the slopes; a design without a plan counts
+    as ten times the baseline's J."""
 
-    began = time.perf_counter()
-    opt = mission.design.optimizer
-    sc = Scaled(mission.variables)
-    evaluate = _Evaluator(mission, baseline)
-    read = _read(mission)
-    template = baseline.values
-    # the objective as SLSQP sees it: J / f_scale, f_scale the largest slope at the start
-    # (s per scaled unit), so that its first step is of the variables' scale instead of a
-    # step as small as the slopes (SLSQP starts from a unit Hessian); a design without a plan
-    # counts as ten times the baseline's J
-    f_scale = [baseline.objective]
+    def __init__(self, mission, baseline, on_iteration=None):
+        self.mission, self.baseline, self.on_iteration = mission, baseline, on_iteration
+        self.scaled = Scaled(mission.variables)
+        self.evaluate = _Evaluator(mission, baseline)
+        self.read = _read(mission)
+        self.f_scale = baseline.objective
+        self.history = [(0, baseline.values.copy(), baseline.objective)]
 
-    def objective(x):
-        ev = evaluate(sc.to_values(x, template))
-        return (ev.objective if ev.ok else 10 * baseline.objective) / f_scale[0]
+    def values(self, x):
+        return self.scaled.to_values(x, self.baseline.values)
 
-    def slacks(x):
-        ev = evaluate(sc.to_values(x, template))
-        values = mission.constraint_values(ev)
-        return np.array([values[c.name] / _unit(c) for c in mission.constraints])
+    def objective(self, x):
+        ev = self.evaluate(self.values(x))
+        return (ev.objective if ev.ok else 10 * self.baseline.objective) / self.f_scale
 
-    def jacobian(x):
-        d = sc.to_values(x, template)
-        ev = evaluate(d)
-        jac = np.zeros((1 + len(mission.constraints), int(sc.free.sum())))
+    def slacks(self, x):
+        values = self.mission.constraint_values(self.evaluate(self.values(x)))
+        return np.array([values[c.name] / _unit(c) for c in self.mission.constraints])
+
+    def jacobian(self, x):
+        """Rows: the objective, then each constraint's slack; columns: the free variables."""
+        sc, d = self.scaled, self.values(x)
+        ev = self.evaluate(d)
+        jac = np.zeros((1 + len(self.mission.constraints), int(sc.free.sum())))
         for col, i in enumerate(np.flatnonzero(sc.free)):
-            h = opt.step * sc.scale[i]
-            g = finite_difference(evaluate, d, i, h, read)
+            g = finite_difference(self.evaluate, d, i, self.mission.design.optimizer.step
+                                  * sc.scale[i], self.read)
             jac[:, col] = 0.0 if g is None else g * sc.scale[i]
-        jac[0] /= f_scale[0]
-        for j, c in enumerate(mission.constraints):
+        jac[0] /= self.f_scale
+        for j, c in enumerate(self.mission.constraints):
             jac[1 + j] /= _unit(c)
-        evaluate.accept(ev)
+        self.evaluate.accept(ev)
         return jac
 
-    history = [(0, baseline.values.copy(), baseline.objective)]
+    def record(self, x):
+        """SLSQP's callback: an iterate, kept and told."""
+        d = self.values(x)
+        ev = self.evaluate(d)
+        self.evaluate.accept(ev)
+        self.history.append((len(self.history), d, ev.objective))
+        if self.on_iteration:
+            self.on_iteration(len(self.history) - 1, d, ev)
 
-    def record(x):
-        d = sc.to_values(x, template)
-        ev = evaluate(d)
-        evaluate.accept(ev)
-        history.append((len(history), d, ev.objective))
-        if on_iteration:
-            on_iteration(len(history) - 1, d, ev)
+    def solve(self):
+        """(best Evaluation, status, success, iterations) of SLSQP from the baseline."""
+        from scipy.optimize import minimize
 
-    status, success, iterations = "start evaluated only", True, 0
-    best = baseline
-    if opt.max_iterations > 0 and sc.free.any():
-        x0 = sc.to_x(template)
-        slope = np.abs(jacobian(x0)[0]).max() * f_scale[0]
-        f_scale[0] = max(slope, 1e-6 * baseline.objective)
-        cons = [{"type": "ineq", "fun": slacks, "jac": lambda x: jacobian(x)[1:]}] \
-            if mission.constraints else []
-        res = minimize(objective, x0, jac=lambda x: jacobian(x)[0],
-                       bounds=list(zip(sc.lower[sc.free] / sc.scale[sc.free],
-                                       sc.upper[sc.free] / sc.scale[sc.free])),
-                       constraints=cons, method="SLSQP", callback=record,
-                       options={"maxiter": opt.max_iterations,
-                                "ftol": opt.tolerance * baseline.objective / f_scale[0]})
-        status, success, iterations = str(res.message), bool(res.success), int(res.nit)
-        best = evaluate(sc.to_values(res.x, template))
+        opt, sc = self.mission.design.optimizer, self.scaled
+        x0 = sc.to_x(self.baseline.values)
+        slope = np.abs(self.jacobian(x0)[0]).max() * self.f_scale
+        self.f_scale = max(slope, 1e-6 * self.baseline.objective)
+        cons = [{"type": "ineq", "fun": self.slacks, "jac": lambda x: self.jacobian(x)[1:]}] \
+            if self.mission.constraints else []
+        free = sc.free
+        res = minimize(self.objective, x0, jac=lambda x: self.jacobian(x)[0],
+                       bounds=list(zip(sc.lower[free] / sc.scale[free],
+                                       sc.upper[free] / sc.scale[free])),
+                       constraints=cons, method="SLSQP", callback=self.record,
+                       options={"maxiter": opt.max_iterations, "ftol": opt.tolerance
+                                * self.baseline.objective / self.f_scale})
+        return self.evaluate(self.values(res.x)), str(res.message), bool(res.success), \
+            int(res.nit)
+
+
+def optimize(mission, baseline, on_iteration=None):
+    """Optimize the design from ``baseline`` (an Evaluation of the start, full solves)."""
+    began = time.perf_counter()
+    outer = OuterProblem(mission, baseline, on_iteration)
+    best, status, success, iterations = baseline, "start evaluated only", True, 0
+    if mission.design.optimizer.max_iterations > 0 and outer.scaled.free.any():
+        best, status, success, iterations = outer.solve()
         if not best.ok:
             raise DesignFailed(f"the optimizer ended at a design without a plan that flies: "
                                f"{best.failure}")
@@ -255,10 +269,11 @@ def optimize(mission, baseline, on_iteration=None):
                            f"{optimum.failure}")
     # a fresh cache: the optimizer's evaluations sit on the meshes of its path, the optimum's
     # on its own refined mesh, and a difference across two meshes measures the meshes
-    sens = sensitivities(mission, _Evaluator(mission, optimum), optimum, opt.step)
-    return DesignResult(baseline, optimum, sens, history, status, success, iterations,
+    sens = sensitivities(mission, _Evaluator(mission, optimum), optimum,
+                         mission.design.optimizer.step)
+    return DesignResult(baseline, optimum, sens, outer.history, status, success, iterations,
                         mission.evaluations, time.perf_counter() - began,
-                        failed_evaluations=evaluate.failed)
+                        failed_evaluations=outer.evaluate.failed)
 
 
 def _unit(constraint):
