@@ -9,6 +9,7 @@ outer loop that solves every maneuver from scratch at every design step.
 
     python benchmarks/design.py                      # the shipped example.yaml
     python benchmarks/design.py my-design.yaml --json out.json
+    python benchmarks/design.py --workers 2          # the legs side by side
 """
 
 import argparse
@@ -27,13 +28,14 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("design", nargs="?", default="example.yaml")
     ap.add_argument("--json", help="write the figures to this file")
+    ap.add_argument("--workers", type=int, default=1, help="processes for the legs")
     args = ap.parse_args(argv)
 
     from supercav_cli.design import run as design_run
     from supercav_cli.design.summary import lines, summary
 
     began = time.perf_counter()
-    mission, path = design_run.load_mission(args.design)
+    mission, path = design_run.load_mission(args.design, args.workers)
     design_run.check_bounds(mission)
     result = design_run.solve(mission, path)
     total = time.perf_counter() - began
@@ -52,7 +54,7 @@ def main(argv=None):
     verdict = "PASS" if total <= TARGET_EXAMPLE_S else "MISS"
     print(f"design end to end: {total:.0f} s (target <= {TARGET_EXAMPLE_S:.0f} s) {verdict}; "
           f"machine {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"load {os.getloadavg()[0]:.2f}")
+          f"load {os.getloadavg()[0]:.2f}, {args.workers} worker(s)")
     if args.json:
         doc = {"design": str(path), "total_s": total, "target_s": TARGET_EXAMPLE_S,
                "warm_evaluation_s": warm_s, "cold_evaluation_s": cold_s,

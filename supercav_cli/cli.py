@@ -861,6 +861,8 @@ def design(
     output: Optional[str] = typer.Option(None, "--output", "-o", help="HDF5 file. Default: "
                                          "outputs/<design stem>-design.h5; the optimal model "
                                          "config is written beside it as <stem>.config.yaml."),
+    workers: int = typer.Option(1, "--workers", min=1, max=64, help="Local processes: the "
+                                "legs' re-solves side by side, and the Monte Carlo runs."),
     overwrite: bool = OverwriteOpt,
     quiet: bool = QuietOpt,
     json_out: bool = JsonOpt,
@@ -880,7 +882,7 @@ def design(
         from supercav_cli.io.files import check_output, write_text
         from supercav_cli.results.design import write_design
 
-        mission, path = design_run.load_mission(file)
+        mission, path = design_run.load_mission(file, workers)
         out = Path(output) if output is not None else \
             Path("outputs") / f"{Path(path).stem}-design.h5"
         check_output(out, overwrite, result_file=True)

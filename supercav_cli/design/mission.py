@@ -149,14 +149,51 @@ def warm_solve(maneuver, mcfg, start, near=False):
     return solver.solve(start.trajectory)
 
 
-class Mission:
-    """The legs of a design file, evaluated for any values of its variables."""
+def warm_leg(cfg, trim_result, mcfg, source, start, near):
+    """A leg's warm solve from nothing but picklable inputs (a worker process's task): the
+    vehicle of ``cfg`` at its trim, the leg solved from ``start`` (warm_solve)."""
+    model = build_model(cfg)
+    return warm_solve(build_maneuver(model, trim_result, mcfg, source), mcfg, start, near)
 
-    def __init__(self, design, base_cfg, legs):
+
+class Mission:
+    """The legs of a design file, evaluated for any values of its variables; with
+    ``workers`` > 1 the warm solves of the legs run side by side in worker processes (the
+    same solves: the same numbers as one process)."""
+
+    def __init__(self, design, base_cfg, legs, workers=1):
         self.design, self.base_cfg, self.legs = design, base_cfg, legs
         self.variables = design.variables
         self.constraints = constraint_specs(design.constraints)
         self.evaluations = 0
+        self.workers, self._pool = workers, None
+        self.parallel_solves = 0  # warm leg solves done by the workers
+
+    def close(self):
+        """Stop the worker processes (none with one worker)."""
+        if self._pool is not None:
+            from supercav_cli.sweep.runner import terminate_pool
+
+            terminate_pool(self._pool)
+            self._pool = None
+
+    def _parallel(self, ev, mcfgs, start, seeded, near):
+        """{leg index: OcpSolution} of the quasi-steady legs solved warm in the workers, or {}
+        when they run here."""
+        warm = [k for k, mcfg in enumerate(mcfgs)
+                if start is not None and not seeded and start.legs[k].solution is not None
+                and ev.model.params.environment.memory == "quasi_steady"]
+        if self.workers <= 1 or len(warm) < 2:
+            return {}
+        if self._pool is None:
+            from supercav_cli.sweep.runner import new_pool
+
+            self._pool = new_pool(min(self.workers, len(self.legs)))
+        futures = {k: self._pool.submit(warm_leg, ev.cfg, ev.trim, mcfgs[k],
+                                        self.legs[k].source, start.legs[k].solution, near)
+                   for k in warm}
+        self.parallel_solves += len(futures)
+        return {k: f.result() for k, f in futures.items()}
 
     def configs(self, values):
         """(model config, [leg maneuver configs]) of the design ``values``."""
@@ -184,9 +221,12 @@ class Mission:
             return ev
         ev.trim_figures = trim_figures(ev.cfg, ev.model, ev.trim)
         _, mcfgs = self.configs(values)
+        solved = self._parallel(ev, mcfgs, start, seeded, near)
         for k, (leg, mcfg) in enumerate(zip(self.legs, mcfgs)):
             warm = start.legs[k] if start is not None and start.legs[k].solution else None
-            if warm is None or seeded:
+            if k in solved:
+                result = self._leg_result(leg, solved[k])
+            elif warm is None or seeded:
                 result = self._single(ev, leg, mcfg, warm)
             else:
                 result = self._warm(ev, leg, mcfg, warm, near)
@@ -223,7 +263,11 @@ class Mission:
         man = build_maneuver(ev.model, ev.trim, mcfg, leg.source)
         if man.ocp.memory is not None:  # the delayed cavity: its own staged route
             return self._single(ev, leg, mcfg, warm)
-        solution = warm_solve(man, mcfg, warm.solution, near)
+        return self._leg_result(leg, warm_solve(man, mcfg, warm.solution, near))
+
+    @staticmethod
+    def _leg_result(leg, solution):
+        """The LegResult of a warm solve (converged, not flown)."""
         failure = "" if solution.success else f"IPOPT {solution.status}"
         return LegResult(leg.name, solution.t_final if solution.success else math.nan,
                          solution, solution.success, failure,

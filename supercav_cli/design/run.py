@@ -22,8 +22,9 @@ def _relative(name, base):
     return here if Path(here).exists() else name
 
 
-def load_mission(path):
-    """(Mission, design path) of a design file, every name and number checked."""
+def load_mission(path, workers=1):
+    """(Mission, design path) of a design file, every name and number checked; ``workers``:
+    processes for the legs' warm solves."""
     design, path, lines = load_design(path)
 
     def where(loc):
@@ -40,7 +41,7 @@ def load_mission(path):
         mcfg, source = load_maneuver_config(_relative(leg.maneuver, path.parent), overrides,
                                             model_config=cfg)
         legs.append(LegSpec(name, mcfg, str(source), leg.weight))
-    mission = Mission(design, cfg, legs)
+    mission = Mission(design, cfg, legs, workers)
     mission.where = where
     return mission, path
 
@@ -87,17 +88,20 @@ def evaluate_baseline(mission):
 def solve(mission, path, on_iteration=None):
     """The DesignResult of a loaded, checked mission: the baseline, the optimizer, and with
     ``monte_carlo`` set both vehicles flown in its scenario (design/monte_carlo.py)."""
-    result = optimize(mission, evaluate_baseline(mission), on_iteration)
+    try:
+        result = optimize(mission, evaluate_baseline(mission), on_iteration)
+    finally:
+        mission.close()
     if mission.design.monte_carlo is not None:
         from supercav_cli.design.monte_carlo import fly_both
 
-        result.monte_carlo = fly_both(result, mission, Path(path).parent)
+        result.monte_carlo = fly_both(result, mission, Path(path).parent, mission.workers)
     return result
 
 
-def run_design(path, on_iteration=None):
+def run_design(path, on_iteration=None, workers=1):
     """(DesignResult, Mission) of a design file; raises ConfigError (bad file, a bound
     without a trim) or DesignFailed (the baseline or the optimum gives no plan that flies)."""
-    mission, path = load_mission(path)
+    mission, path = load_mission(path, workers)
     check_bounds(mission)
     return solve(mission, path, on_iteration), mission
