@@ -912,7 +912,7 @@ def _design_dry_run(mission, path, out, config_out, json_out):
     from supercav_cli.config.loader import dump_yaml
     from supercav_cli.design.run import start_values
 
-    rows = [{"key": v.key, "baseline": b, "min": v.min, "max": v.max}
+    rows = [{"key": v.key, "baseline": float(b), "min": v.min, "max": v.max}
             for v, b in zip(mission.variables, start_values(mission))]
     if json_out:
         echo_json({"input": str(path), "output": str(out), "dry_run": True,

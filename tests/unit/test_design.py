@@ -258,6 +258,11 @@ def test_the_dry_run_checks_everything_and_solves_no_maneuver(tmp_path):
                                  "max": 0.3}]
     assert doc["legs"] == ["dive"]
     assert not (tmp_path / "outputs").exists()  # nothing written
+    plain = invoke(["design", path, "--dry-run"], tmp_path)
+    assert plain.exit_code == 0, plain.output
+    assert "key: vehicle.fins.span" in plain.output and "baseline: 0.25" in plain.output
+    assert "would write outputs/design-design.h5 and outputs/design-design.config.yaml" in \
+        plain.output
 
 
 def test_the_command_refuses_a_bad_design_file_with_exit_2_and_no_traceback(tmp_path):
