@@ -17,7 +17,7 @@ import yaml
 
 from supercav_cli.plot.figures import MANEUVER_FIGURES, new_figure
 
-WHICH = (("baseline", "tab:gray"), ("optimal", "tab:blue"))
+WHICH = (("baseline", "silver"), ("optimal", "tab:blue"))
 
 
 def figure_durations(data):
@@ -90,13 +90,17 @@ def figure_side_view(data):
     for which, color in WHICH:
         text = data["baseline_config" if which == "baseline" else "config"]
         hx, hr, cx, cr, fin, cg = vehicle_outline(text)
-        ls = "--" if which == "baseline" else "-"
+        # the baseline wide and pale underneath, the optimal narrow on top: where they
+        # differ the baseline shows beside it
+        wide = which == "baseline"
         for sign in (1, -1):
-            line, = ax.plot(hx, sign * hr, color=color, ls=ls, lw=1.5)
+            line, = ax.plot(hx, sign * hr, color=color, lw=3.0 if wide else 1.2)
             line.set_gid(f"{which}:hull")
-            line, = ax.plot(cx, sign * cr, color=color, ls=ls, lw=0.8, alpha=0.7)
+            line, = ax.plot(cx, sign * cr, color=color, lw=2.0 if wide else 0.8,
+                            alpha=0.6 if wide else 0.9)
             line.set_gid(f"{which}:cavity")
-            line, = ax.plot(fin[0], sign * np.array(fin[1]), color=color, ls=ls, lw=3)
+            line, = ax.plot(fin[0], sign * np.array(fin[1]), color=color,
+                            lw=6.0 if wide else 2.5)
             line.set_gid(f"{which}:fin")
         ax.plot([cg], [0], "o", color=color, label=f"{which} vehicle (CG dot)")
     ax.set_aspect("equal", adjustable="datalim")
