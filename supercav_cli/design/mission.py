@@ -21,7 +21,7 @@ import numpy as np
 from supercav_cli.config.physics import build_model, cavity_clearance
 from supercav_cli.design import variables as dv
 from supercav_cli.problem.trim import TrimNotFound
-from supercav_cli.run.family_solver import build_maneuver
+from supercav_cli.run.family_solver import build_maneuver, solve_options
 from supercav_cli.run.staged import ManeuverNotConverged, run_family, trim as solve_trim
 from supercav_cli.solve.ocp_solver import OcpSolver
 
@@ -132,11 +132,8 @@ def warm_solve(maneuver, mcfg, start, near=False):
     maneuver.set_parameter(mcfg.section_value())
     if maneuver.set_stage is not None:
         maneuver.set_stage(True)
-    cont = mcfg.continuation
-    separate = cont.transcription is not None or cont.intervals is not None
-    options = mcfg.solver.for_final_solve() if separate else mcfg.solver.ipopt()
     tr = mcfg.transcription
-    solver = OcpSolver(maneuver.ocp, start.mesh, tr.scheme, options,
+    solver = OcpSolver(maneuver.ocp, start.mesh, tr.scheme, solve_options(mcfg),
                        time_scale=mcfg.final_time.guess, controls=tr.control_layout)
     if near:
         solution = solver.solve(start.trajectory, max_iter=NEAR_START_MAX_ITER, near=True)
@@ -180,7 +177,7 @@ class Mission:
     def _parallel(self, ev, mcfgs, start, seeded, near):
         """{leg index: OcpSolution} of the quasi-steady legs solved warm in the workers, or {}
         when they run here."""
-        warm = [k for k, mcfg in enumerate(mcfgs)
+        warm = [k for k in range(len(mcfgs))
                 if start is not None and not seeded and start.legs[k].solution is not None
                 and ev.model.params.environment.memory == "quasi_steady"]
         if self.workers <= 1 or len(warm) < 2:
@@ -197,9 +194,13 @@ class Mission:
 
     def configs(self, values):
         """(model config, [leg maneuver configs]) of the design ``values``."""
-        cfg = dv.model_config(self.base_cfg, self.variables, values)
-        return cfg, [dv.maneuver_config(leg.maneuver_config, self.variables, values)
-                     for leg in self.legs]
+        return dv.model_config(self.base_cfg, self.variables, values), \
+            self.leg_configs(values)
+
+    def leg_configs(self, values):
+        """The legs' maneuver configs of the design ``values``."""
+        return [dv.maneuver_config(leg.maneuver_config, self.variables, values)
+                for leg in self.legs]
 
     def trim(self, values):
         """(model config, model, trim) of the design; raises DesignInvalid or TrimNotFound."""
@@ -220,7 +221,7 @@ class Mission:
             ev.failure = str(exc)
             return ev
         ev.trim_figures = trim_figures(ev.cfg, ev.model, ev.trim)
-        _, mcfgs = self.configs(values)
+        mcfgs = self.leg_configs(values)
         solved = self._parallel(ev, mcfgs, start, seeded, near)
         for k, (leg, mcfg) in enumerate(zip(self.legs, mcfgs)):
             warm = start.legs[k] if start is not None and start.legs[k].solution else None

@@ -26,6 +26,17 @@ import numpy as np
 ACTIVE = 1e-6
 
 
+def bound_held(value, lower, upper, scale):
+    """"min" or "max" when ``value`` sits on that bound (within ACTIVE of the scale), else
+    None."""
+    tol = ACTIVE * scale + 1e-12 * abs(value)
+    if value - lower <= tol:
+        return "min"
+    if upper - value <= tol:
+        return "max"
+    return None
+
+
 class DesignFailed(Exception):
     """The baseline, or the optimum, does not give converged plans that fly."""
 
@@ -113,12 +124,13 @@ def finite_difference(evaluate, d, i, h, read):
     return forward if forward is not None else one_sided(evaluate, d, i, -h, read)
 
 
-def bound_side_difference(evaluate, d, i, h, lower, upper, read, tol=0.0):
+def bound_side_difference(evaluate, d, i, h, lower, upper, read, scale):
     """The slope that a bound holding variable i sees: outwards at a bound (raising the max,
     lowering the min: what moving it would buy), central inside the box; the other side or
-    one-sided when a side has no plan. ``tol``: how near a bound counts as on it."""
-    if d[i] >= upper[i] - tol or d[i] <= lower[i] + tol:
-        outwards = h if d[i] >= upper[i] - tol else -h
+    one-sided when a side has no plan. ``scale``: the variable's, for bound_held."""
+    held = bound_held(d[i], lower[i], upper[i], scale)
+    if held is not None:
+        outwards = h if held == "max" else -h
         slope = one_sided(evaluate, d, i, outwards, read)
         return slope if slope is not None else one_sided(evaluate, d, i, -outwards, read)
     lo, hi = np.array(d, float), np.array(d, float)
@@ -146,22 +158,23 @@ def sensitivities(mission, evaluate, optimum, step):
     jac = np.zeros((1 + len(mission.constraints), n))
     for i in np.flatnonzero(sc.free):
         col = bound_side_difference(evaluate, d, i, step * sc.scale[i], sc.lower, sc.upper,
-                                    read, ACTIVE * sc.scale[i])
+                                    read, sc.scale[i])
         jac[:, i] = np.nan if col is None else col
     gradient, cons_grad = jac[0], jac[1:]
     slacks = mission.constraint_values(optimum)
     columns, owners, active = [], [], []
     for i in np.flatnonzero(sc.free):
-        tol = ACTIVE * sc.scale[i] + 1e-12 * abs(d[i])
-        if d[i] - sc.lower[i] <= tol:
-            columns.append(np.eye(n)[i]), owners.append(("lower", i))
-            active.append(f"{mission.variables[i].key} at its min {sc.lower[i]:g}")
-        elif sc.upper[i] - d[i] <= tol:
-            columns.append(-np.eye(n)[i]), owners.append(("upper", i))
-            active.append(f"{mission.variables[i].key} at its max {sc.upper[i]:g}")
+        held = bound_held(d[i], sc.lower[i], sc.upper[i], sc.scale[i])
+        if held is None:
+            continue
+        columns.append(np.eye(n)[i] if held == "min" else -np.eye(n)[i])
+        owners.append(("lower" if held == "min" else "upper", i))
+        bound = sc.lower[i] if held == "min" else sc.upper[i]
+        active.append(f"{mission.variables[i].key} at its {held} {bound:g}")
     for j, c in enumerate(mission.constraints):
         if abs(slacks[c.name]) <= 1e-6 * max(1.0, abs(c.limit)):
-            columns.append(cons_grad[j]), owners.append(("constraint", j))
+            columns.append(cons_grad[j])
+            owners.append(("constraint", j))
             active.append(f"{c.label} at its limit {c.limit:g} {c.unit}")
     lower, upper = np.zeros(n), np.zeros(n)
     by_constraint = {c.name: 0.0 for c in mission.constraints}

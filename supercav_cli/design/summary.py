@@ -1,6 +1,6 @@
 """A design result as printed lines and as the --json object (docs/commands.md)."""
 
-from supercav_cli.design.optimize import ACTIVE
+from supercav_cli.design.optimize import bound_held
 from supercav_cli.tables import number, table
 
 
@@ -38,12 +38,8 @@ def summary(result, mission):
 def _where(var, value):
     if var.fixed:
         return "held"
-    tol = ACTIVE * var.typical_step()
-    if value <= var.min + tol:
-        return "at min"
-    if value >= var.max - tol:
-        return "at max"
-    return ""
+    held = bound_held(value, var.min, var.max, var.typical_step())
+    return f"at {held}" if held else ""
 
 
 def lines(result, mission):

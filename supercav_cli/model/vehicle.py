@@ -206,8 +206,7 @@ class VehicleModel:
     def delays(self, y):
         """Age (s) of the section at each memory station: L_k / |v_N(t)| (the section formed
         one advection time earlier, at the present speed)."""
-        v, omega = (y[sl] for sl in STATE.slices("velocity", "rate"))
-        speed = ca.norm_2(v + ca.cross(omega, ca.DM(self.geometry.r_cavitator)))
+        speed = self.cavitator_speed(y)
         return ca.vertcat(*[length / speed for length in self.memory_lengths()])
 
     def memory_quantities(self, y, u):

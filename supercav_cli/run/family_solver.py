@@ -70,6 +70,15 @@ def build_maneuver(model, trim_result, mcfg, source):
             from None
 
 
+def solve_options(mcfg, final=True):
+    """IPOPT's options of a solve of the maneuver: with a separate continuation transcription
+    (or grid) a final solve, which starts from another scheme's solution, gets solver.final's
+    settings (solve/ipopt.py); every other solve the maneuver file's own."""
+    cont = mcfg.continuation
+    separate = cont.transcription is not None or cont.intervals is not None
+    return mcfg.solver.for_final_solve() if final and separate else mcfg.solver.ipopt()
+
+
 def build_key(mcfg):
     """What the NLPs are built from besides the problem's functions: a change of any of it
     needs new NLPs (a changed bound, weight or target does not)."""
@@ -161,11 +170,8 @@ class FamilySolver:
         solution; with a separate continuation transcription it gets solver.final's IPOPT
         settings (solve/ipopt.py). ``quasi_steady``: without the cavity's memory."""
         mcfg = self.mcfg
-        separate = mcfg.continuation.transcription is not None or \
-            mcfg.continuation.intervals is not None
-        options = mcfg.solver.for_final_solve() if final and separate else \
-            mcfg.solver.ipopt()
-        return OcpSolver(self.maneuver.ocp, mesh, transcription.scheme, options,
+        return OcpSolver(self.maneuver.ocp, mesh, transcription.scheme,
+                         solve_options(mcfg, final),
                          time_scale=mcfg.final_time.guess, compiler=self.compiler,
                          controls=transcription.control_layout, memory_map=memory_map,
                          memory=not quasi_steady)
