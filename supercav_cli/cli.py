@@ -810,6 +810,16 @@ def report(
                                  "cavity-physics variants (ventilated cavity, planing dive) "
                                  "and show them beside the paper's cases (with the shipped "
                                  "sweeps only)."),
+    fly_runs: int = typer.Option(20, "--fly-runs", min=0, max=100_000, help="Fly the 50 m "
+                                 "dive, the 90 deg turn and the 90 deg intercept this many "
+                                 "times in --fly-scenario, open loop and with the LQR "
+                                 "(supercav fly); 0: no fly section."),
+    fly_scenario: str = typer.Option("dispersed.yaml", "--fly-scenario", help="Scenario "
+                                     "YAML of the fly section (a shipped name works from any "
+                                     "folder)."),
+    fly_margin: bool = typer.Option(True, "--fly-margin/--no-fly-margin", help="Also plan "
+                                    "each flown maneuver with an actuator margin (as a plan "
+                                    "meant to be tracked is) and fly it the same way."),
     quiet: bool = QuietOpt,
     dry_run: bool = Flag("--dry-run", help="Check every sweep and the folder, list the sweeps "
                          "and their cases, and exit (nothing solved or written)."),
@@ -825,6 +835,10 @@ def report(
             from supercav_cli.plot.report.running import planned_sweeps
 
             planned = planned_sweeps(output, sweeps, resume, overwrite, physics, check=True)
+            if fly_runs:
+                from supercav_cli.config.loader import load_scenario
+
+                load_scenario(fly_scenario)
             typer.echo(f"# dry run: nothing solved, nothing written (the report would be "
                        f"{output / 'report.md'})")
             from supercav_cli.tables import plural
@@ -834,7 +848,9 @@ def report(
                            f"{plural(len(sweep.cases()), 'case')} in "
                            f"{plural(len(sweep.chains), 'chain')} ({path})")
             total = sum(len(s.cases()) for _, _, s, _ in planned)
-            typer.echo(f"# {len(planned)} sweeps, {total} cases")
+            typer.echo(f"# {len(planned)} sweeps, {total} cases"
+                       + (f"; the dive, turn and intercept flown {fly_runs} times in "
+                          f"{fly_scenario}" if fly_runs else ""))
             return
 
         def progress(message):
@@ -843,7 +859,8 @@ def report(
 
         result = run_report(output, workers=workers, sweeps_dir=sweeps, resume=resume,
                             overwrite=overwrite, command_line=command_line(),
-                            progress=progress, physics=physics)
+                            progress=progress, physics=physics, fly_runs=fly_runs,
+                            fly_scenario=fly_scenario, fly_margin=fly_margin)
         if not quiet:
             for claim in result["claims"]:
                 typer.echo(f"  [{claim['verdict']:<8}] {claim['claim']}")

@@ -244,25 +244,35 @@ def copy_group(src, dst, name):
     file, on which netCDF readers fail; a sweep copies every case this way)."""
     src.file.copy(src, dst, name=name)
     out = dst[name]
-
-    def fix(source, target):
-        for key, item in source.items():
-            if isinstance(item, h5py.Group):
-                fix(item, target[key])
-            elif item.is_scale and "REFERENCE_LIST" in target[key].attrs:
-                del target[key].attrs["REFERENCE_LIST"]
-        for key, item in source.items():
-            if isinstance(item, h5py.Dataset) and not item.is_scale:
-                axes = [list(item.dims[k].keys()) for k in range(item.ndim)]
-                copy = target[key]
-                if "DIMENSION_LIST" in copy.attrs:
-                    del copy.attrs["DIMENSION_LIST"]
-                for k, names in enumerate(axes):
-                    if names and names[0] in target:
-                        copy.dims[k].attach_scale(target[names[0]])
-
-    fix(src, out)
+    _attach_scales(src, out)
     return out
+
+
+def copy_members(src, dst):
+    """Copy every member of the group ``src`` into the group ``dst`` (e.g. a sweep's case
+    into the root of a file of its own), the dimension scales attached as copy_group does."""
+    for key in src:
+        src.file.copy(src[key], dst, name=key)
+    _attach_scales(src, dst)
+
+
+def _attach_scales(source, target):
+    """Attach the copies in ``target`` to the copied scales beside them, as their sources
+    in ``source`` are attached."""
+    for key, item in source.items():
+        if isinstance(item, h5py.Group):
+            _attach_scales(item, target[key])
+        elif item.is_scale and "REFERENCE_LIST" in target[key].attrs:
+            del target[key].attrs["REFERENCE_LIST"]
+    for key, item in source.items():
+        if isinstance(item, h5py.Dataset) and not item.is_scale:
+            axes = [list(item.dims[k].keys()) for k in range(item.ndim)]
+            copy = target[key]
+            if "DIMENSION_LIST" in copy.attrs:
+                del copy.attrs["DIMENSION_LIST"]
+            for k, names in enumerate(axes):
+                if names and names[0] in target:
+                    copy.dims[k].attach_scale(target[names[0]])
 
 
 def open_h5(path):

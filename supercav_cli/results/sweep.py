@@ -240,3 +240,27 @@ def describe_saved(rows, total, output):
         return f"all {total} cases are saved in {output} ({names})"
     return (f"{len(rows)} of {total} cases are saved in {output} ({names}); run the same "
             f"command with --resume to continue")
+
+
+# the attributes of a case group that only a sweep has
+_SWEEP_CASE_ATTRS = ("sweep_value", "summary_row")
+
+
+def write_case_as_maneuver(output, name, path, command_line, overwrite=False):
+    """Case ``name`` of the sweep output ``output`` as a maneuver file of its own at ``path``
+    (what `supercav dive` etc. would have written for it: the same groups and case
+    attributes under the root, with the sweep's model config), so that a command that reads
+    one maneuver (fly, verify, plot) reads it."""
+    with conventions.open_h5(output) as src:
+        if name not in src or "config" not in src.attrs:
+            raise ConfigError(f"{output}: no case {name!r} (allowed: "
+                              f"{', '.join(n for n in src if n.startswith('case_'))})")
+        case = src[name]
+        status = str(case["solver"].attrs.get("status", "")) if "solver" in case else ""
+        extra = {k: v for k, v in case.attrs.items() if k not in _SWEEP_CASE_ATTRS}
+        with conventions.atomic_h5(path, overwrite) as h5:
+            conventions.write_root_attrs(h5, str(src.attrs.get("family", "")), command_line,
+                                         src.attrs["config"], status,
+                                         bool(case.attrs.get("converged", False)), extra)
+            conventions.copy_members(case, h5)
+    return Path(path)

@@ -22,7 +22,7 @@ from supercav_cli.sweep.config import check_sweep, load_sweep, resolve, settings
 DASK_CONNECT_TIMEOUT = 10.0
 
 
-def _configs(sweep, sweep_path, resolved):
+def sweep_configs(sweep, sweep_path, resolved=None):
     """(cfg, model, maneuver config, source) of a sweep: from its files, or for `supercav
     rerun` from the resolved YAML texts {config, maneuver} stored in a sweep output."""
     from supercav_cli import api
@@ -57,7 +57,7 @@ def run_chain(sweep_path, chain_index, parts_dir, on_written=None, resolved=None
     from supercav_cli import api
 
     sweep, _ = load_sweep(sweep_path)
-    cfg, model, mcfg, source = _configs(sweep, sweep_path, resolved)
+    cfg, model, mcfg, source = sweep_configs(sweep, sweep_path, resolved)
     tr = api.trim(cfg, model)
     names = [(n, v) for n, i, v in sweep.cases() if i == chain_index]
     seed = None
@@ -509,7 +509,7 @@ def dry_run_sweep(sweep_path, output, resume=False, overwrite=False, resolved=No
 
     sweep, sweep_path = load_sweep(sweep_path)
     _checked_inputs(sweep, sweep_path, output, resume, overwrite)
-    cfg, model, mcfg, source = _configs(sweep, sweep_path, resolved)
+    cfg, model, mcfg, source = sweep_configs(sweep, sweep_path, resolved)
     swept = sweep.swept()
     first = api.with_value(mcfg, swept.key, float(sweep.chains[0][0]), source)
     about = {"family": sweep.family,

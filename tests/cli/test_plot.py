@@ -57,7 +57,7 @@ def report(tmp_path_factory):
     (sweeps / "dives.yaml").write_text(DIVES)
     (sweeps / "dives-fixed.yaml").write_text(FIXED)
     (sweeps / "turns.yaml").write_text(TURNS)
-    res = cli("report", "-o", d / "out", "--sweeps", sweeps, "--workers", 1)
+    res = cli("report", "-o", d / "out", "--sweeps", sweeps, "--workers", 1, "--fly-runs", 2)
     return d, sweeps, res
 
 
@@ -326,13 +326,75 @@ def test_report_end_to_end(report):
     assert "hold by construction" in text  # the no-contact constraint is named
 
 
+def test_report_flies_the_nearest_cases_and_tabulates_their_fly_files(report, tmp_path):
+    """The fly section: the dive case nearest 50 m (6 m of 3 and 6) and the turn, written
+    as maneuver files of their own that verify and hold the sweep's case, each also planned
+    with the actuator margin (slower, and within the narrower limits); each row of the table
+    is its fly file's summary; the same study flown again by `supercav fly` from the written
+    plan gives the same runs."""
+    import json
+
+    from supercav_cli.errors import ConfigError
+    from supercav_cli.plot.report.flying import MARGIN
+    from supercav_cli.results.sweep import write_case_as_maneuver
+
+    d, _, _ = report
+    out = d / "out"
+    text = (out / "report.md").read_text()
+    section = text.split("## Beyond the paper: the plans flown in `dispersed.yaml`")[1]
+    stems = ("dives-case_001", "dives-case_001-margin", "turns-case_000",
+             "turns-case_000-margin")
+    assert {p.name for p in (out / "fly").iterdir()} == {
+        f"{s}{end}.h5" for s in stems for end in ("", "-fly")}
+    sweep_case = [c for c in read_result(out / "dives.h5")["cases"] if c["name"] == "case_001"]
+    plan = read_result(out / "fly" / "dives-case_001.h5")
+    assert plan["kind"] == "maneuver" and sweep_case[0]["value"] == 6.0
+    for name in ("u", "w", "q", "z"):
+        np.testing.assert_array_equal(plan["states"][name], sweep_case[0]["states"][name])
+    for stem in ("dives-case_001", "dives-case_001-margin"):
+        res = cli("verify", out / "fly" / f"{stem}.h5")
+        assert res.exit_code == 0 and "verified: the plan flies" in res.output
+    margin = read_result(out / "fly" / "dives-case_001-margin.h5")
+    assert margin["solver"]["final_time"] > plan["solver"]["final_time"]
+    def thrust_rate(p):  # linear controls: the slope between control times
+        return np.max(np.abs(np.diff(p["controls"]["thrust"]) / np.diff(p["control_time"])))
+
+    limit = MARGIN["actuators.thrust"]
+    assert np.max(margin["controls"]["thrust"]) <= limit["max"] * (1 + 1e-6)
+    assert thrust_rate(margin) <= limit["rate"] * (1 + 1e-6)
+    assert thrust_rate(plan) > limit["rate"]  # the shipped plan ramps faster
+    for stem, label, planned in (("dives-case_001", "dive 6 m", "as shipped"),
+                                 ("dives-case_001-margin", "dive 6 m", "with margin"),
+                                 ("turns-case_000", "turn 10 deg", "as shipped")):
+        with h5py.File(out / "fly" / f"{stem}-fly.h5", "r") as h5:
+            summaries = json.loads(h5.attrs["summary"])
+        assert set(summaries) == {"open-loop", "lqr"}
+        for controller, s in summaries.items():
+            row = [ln for ln in section.splitlines()
+                   if ln.startswith(f"| {label} | {planned} |") and f"| {controller} |" in ln]
+            assert len(row) == 1, (label, planned, controller)
+            assert f"| {s['successes']} / 2 |" in row[0]
+            assert f"{s['mean_miss']:.3g} / {s['p95_miss']:.3g} / {s['worst_miss']:.3g}" \
+                in row[0]
+        again = tmp_path / f"{stem}-again.h5"
+        res = cli("fly", out / "fly" / f"{stem}.h5", "-s", "dispersed.yaml", "--runs", 2,
+                  "-o", again, "-q")
+        assert res.exit_code == 0, res.output
+        with h5py.File(again, "r") as h5:
+            assert json.loads(h5.attrs["summary"]) == summaries
+    assert "figures/dives-case_001-fly-fan.png" in section
+    assert "figures/dives-case_001-margin-fly-miss.png" in section
+    with pytest.raises(ConfigError, match="no case 'case_009'.*allowed: case_000, case_001"):
+        write_case_as_maneuver(out / "dives.h5", "case_009", tmp_path / "x.h5", "")
+
+
 def test_report_refuses_to_overwrite_and_resumes(report):
     d, sweeps, _ = report
     out = d / "out"
     before = (out / "dives.h5").stat().st_mtime_ns
     res = cli("report", "-o", out, "--sweeps", sweeps)
     assert res.exit_code == 4 and "supercav: error:" in res.output
-    res = cli("report", "-o", out, "--sweeps", sweeps, "--resume")
+    res = cli("report", "-o", out, "--sweeps", sweeps, "--resume", "--fly-runs", 0)
     assert res.exit_code == 0, res.output
     assert "reused" in res.output
     assert (out / "dives.h5").stat().st_mtime_ns == before  # not solved again

@@ -34,12 +34,14 @@ pytestmark = [pytest.mark.slow, pytest.mark.timeout(2700)]
 REFERENCE = json.loads((Path(__file__).parents[1] / "reference" /
                         "shipped_results.json").read_text())
 SWEEPS = tuple(REFERENCE["sweeps"])
+FLY_RUNS = 4  # the report's fly section, on a budget (the shipped default: 20)
 
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("pinned") / "report"
-    res = CliRunner().invoke(app, ["report", "-o", str(out), "--workers", "1", "-q"])
+    res = CliRunner().invoke(app, ["report", "-o", str(out), "--workers", "1", "-q",
+                                   "--fly-runs", str(FLY_RUNS)])
     assert res.exit_code == 0, res.output
     return out, {stem: read_result(out / f"{stem}.h5") for stem in SWEEPS}
 
@@ -149,6 +151,28 @@ def test_report_says_the_plans_fly(report):
     text = (out / "report.md").read_text()
     rows = [ln for ln in text.splitlines() if "the plans fly" in ln and ln.startswith("| ")]
     assert len(rows) == 5 and all("| agrees |" in r for r in rows), rows
+
+
+def test_the_report_flies_the_paper_s_dive_turn_and_intercept(report):
+    """The fly section (issue 27): the shipped 50 m dive, 90 deg turn and 90 deg intercept,
+    as shipped and planned with the actuator margin, each flown open loop and with the LQR
+    in the shipped dispersed scenario; every run's result in the fly file, the table's
+    success counts from them."""
+    out, data = report
+    section = (out / "report.md").read_text().split(
+        "## Beyond the paper: the plans flown in `dispersed.yaml`")[1].split("\n## ")[0]
+    for stem, value, label in (("dives", 50.0, "dive 50 m"), ("turns", 90.0, "turn 90 deg"),
+                               ("tracking", 90.0, "track 90 deg")):
+        case = [c for c in data[stem]["cases"] if c["value"] == value][0]
+        for planned, end in (("as shipped", ""), ("with margin", "-margin")):
+            with h5py.File(out / "fly" / f"{stem}-{case['name']}{end}-fly.h5", "r") as h5:
+                for controller in ("open-loop", "lqr"):
+                    ok = h5[controller]["success"][()]
+                    assert ok.shape == (FLY_RUNS,)
+                    row = [ln for ln in section.splitlines()
+                           if ln.startswith(f"| {label} | {planned} |")
+                           and f"| {controller} |" in ln]
+                    assert len(row) == 1 and f"| {int(ok.sum())} / {FLY_RUNS} |" in row[0], row
 
 
 def test_the_cavity_physics_variants_beside_the_paper(report):

@@ -232,8 +232,46 @@ def _physics_section(sweeps, data, fam):
     return L + [""]
 
 
+def _fly_section(flown, scenario):
+    """The report's plans flown in a perturbed world (plot/report/flying.py)."""
+    if not flown:
+        return []
+    runs = next(iter(flown[0].summaries.values()))["runs"]
+    L = [f"## Beyond the paper: the plans flown in `{scenario}`", "",
+         f"The case nearest the 50 m dive, the 90 deg turn and the 90 deg intercept of the "
+         f"sweeps above, each flown {runs} times in `{scenario}` (`supercav fly`, "
+         f"docs/fly.md): every run draws its truth model (fin force, cavitator drag, mass, "
+         f"inertia, CG, cavity pressure, thrust), current, start errors and sensor biases "
+         f"from (seed, run), with the actuators' lag, dead time and saturation and the "
+         f"sensors' noise. Every plan and controller flies the same worlds. A minimum-time "
+         f"plan rides its actuators' limits, which leaves a tracker no authority; each "
+         f"maneuver is therefore also planned *with margin* (thrust 30 of 33 kN, every rate "
+         f"at 80 %, cavitator and fins within +-8 of +-10 deg; plot/report/flying.py MARGIN) "
+         f"and flown the same way. Success: the family's end condition on the flight in the "
+         f"truth model (95 % interval: Wilson's). Clearance: the smallest transom clearance "
+         f"with the truth model's cavity (< 0: in the wall). Saturated: the longest time a "
+         f"run's commands spent beyond an actuator's limits.", "",
+         "| plan | planned | T [s] | controller | success | 95 % interval | end value mean / "
+         "95th pct / worst | worst clearance [mm] | saturated [s] | file |",
+         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for f in flown:
+        for controller, s in f.summaries.items():
+            L.append(f"| {f.label} | {f.planned} | {f.duration:.4f} | {controller} | "
+                     f"{s['successes']} / {s['runs']} | {100 * s['wilson_low']:.1f}-"
+                     f"{100 * s['wilson_high']:.1f} % | {s['end_condition']}: "
+                     f"{s['mean_miss']:.3g} / {s['p95_miss']:.3g} / {s['worst_miss']:.3g} "
+                     f"{s['end_unit']} | {1e3 * s['worst_clearance']:.1f} | "
+                     f"{s['saturation_time_max']:.2f} | `fly/{f.fly_file.name}` |")
+    L += [""]
+    for f in flown:
+        for name in f.figures:
+            what = name.rsplit("-", 1)[-1].split(".")[0]
+            L += [f"{f.label}, {f.planned}: {what}", "", _img(name, f"{f.label} {what}"), ""]
+    return L
+
+
 def render_markdown(sweeps, data, fam, runs, figures, claims, wall, command_line,
-                    timings=None):
+                    timings=None, flown=(), fly_scenario=""):
     role_stem = {role: stem for stem, _, _, role in reversed(sweeps)}
     role_stem[COMPARISON] = COMPARISON
     n_agree = sum(c["verdict"] == AGREES for c in claims)
@@ -285,6 +323,7 @@ def render_markdown(sweeps, data, fam, runs, figures, claims, wall, command_line
         img = _claim_image(c["id"], role_stem, figures)
         L += ["", _img(img, c["claim"]) if img else "", ""]
     L += _physics_section(sweeps, data, fam)
+    L += _fly_section(list(flown), fly_scenario)
     L += ["## Families: durations, convergence, solve times, verification", "",
           "Solve time: IPOPT time of all continuation steps (from `/summary`); case wall time "
           "sum: `solver@total_wall_time` of every case (trim, NLP build, solves, "

@@ -12,6 +12,7 @@ from supercav_cli.plot import figures as F
 from supercav_cli.results.plot_data import read_result
 from supercav_cli.plot.render import make_dir, save_figures
 from supercav_cli.plot.report.claims import COMPARISON, check_claims, trim_controls
+from supercav_cli.plot.report.flying import DEFAULT_SCENARIO, fly_plans
 from supercav_cli.plot.report.rendering import (_up_to_date, draw_family, family_figure_names,
                                                 render_markdown)
 
@@ -215,13 +216,20 @@ def _comparison_figure(fam, figdir, figures):
 # ------------------------------------------------------------------------ the report
 
 def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False,
-               command_line="", progress=None, physics=True):
-    """Run the sweeps into ``outdir``, write the figures and report.md; returns a dict
-    (report path, claims, wall time, converged)."""
+               command_line="", progress=None, physics=True, fly_runs=0,
+               fly_scenario=DEFAULT_SCENARIO, fly_margin=True):
+    """Run the sweeps into ``outdir``, write the figures and report.md; ``fly_runs`` > 0:
+    the dive, turn and intercept also flown that many times in ``fly_scenario``, and with
+    ``fly_margin`` also planned with an actuator margin and flown (plot/report/flying.py). Returns a dict (report path, claims, wall time, converged,
+    the flown plans)."""
     say = progress or (lambda m: None)
     start = time.perf_counter()
     outdir = Path(outdir)
     sweeps = planned_sweeps(outdir, sweeps_dir, resume, overwrite, physics)
+    if fly_runs:  # a bad scenario is refused before anything is solved
+        from supercav_cli.config.loader import load_scenario
+
+        load_scenario(fly_scenario)
     make_dir(outdir)
     figdir = outdir / "figures"
     make_dir(figdir)
@@ -243,12 +251,14 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
     if "dives" in fam:
         trims["dives"] = trim_controls(fam["dives"]["config"])
     claims = check_claims(fam, trims)
+    flown = fly_plans(fam, sweeps, outdir, figdir, fly_runs, fly_scenario, workers,
+                      command_line=command_line, say=say, margin=fly_margin)
     wall = time.perf_counter() - start
     text = render_markdown(sweeps, data, fam, runs, figures, claims, wall, command_line,
-                           timings)
+                           timings, flown, Path(fly_scenario).name)
     report = outdir / "report.md"
     write_text(report, text)
     converged = all(c["converged"] for d in data.values() for c in d["cases"]) and all(
         d["cases_done"] == d["cases_total"] for d in data.values())
     return {"report": report, "claims": claims, "wall_time_s": wall, "converged": converged,
-            "sweep_wall_times": runs}
+            "sweep_wall_times": runs, "flown": flown}
