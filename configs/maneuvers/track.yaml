@@ -37,8 +37,14 @@ track:
 # paper's result); the target is then solved with the Radau transcription from that solution
 # (see dive.yaml).
 continuation: {first_step: 10.0, step: 30.0, min_step: 0.5, transcription: midpoint}
+# mu_max 1: the continuation steps' barrier is kept at most 1. Unbounded (IPOPT's rule, 1000 x
+# the initial complementarity), the adaptive barrier jumped to mu ~ 1e3 on some steps (the
+# 150 -> 180 deg step of the tracking sweep, the first 10 deg step with tighter actuator
+# limits), the Hessian then needed a regularization of 1e10 and MUMPS ever more memory: 160 s
+# and 300 s for one step. With 1 the tracking sweep reaches the same optima (within 3e-5 s) in
+# a quarter of the time; 10 did not help (docs/solver.md).
 solver: {tol: 1.0e-8, max_iter: 1000, max_wall_time: 300.0, print_level: 0, mu_strategy: adaptive,
-         mumps_pivtol: 1.0e-8,
+         mumps_pivtol: 1.0e-8, mu_max: 1.0,
          final: {nlp_scaling: none, mu_max: 1.0e-3}}  # measured reasons: solve/ipopt.py
 # The plan must fly (see dive.yaml): flown within 0.5 m, 1 deg, 0.1 m/s and 0.1 rad/s of the
 # plan, and the flown end inside the target sphere (the plan aims 0.25 m inside it).

@@ -165,4 +165,12 @@ def test_report_dry_run_lists_the_sweeps(tmp_path, monkeypatch):
     assert res.exit_code == 0, res.stderr
     assert "dives: dive over depth, 6 cases in 2 chains" in res.stdout
     assert "# 5 sweeps" in res.stdout
+    assert "the dive, turn and intercept flown 20 times in dispersed.yaml" in res.stdout
+    assert files_under(tmp_path) == []
+    # the fly section's scenario is checked before anything is solved, dry or not
+    for extra in (["--dry-run"], []):
+        res = invoke(["report", "-o", "rep", "--no-physics", "--fly-scenario", "nope.yaml",
+                      *extra])
+        assert res.exit_code == 2 and "nope.yaml: file not found" in res.stderr, res.stderr
+        assert "Traceback" not in res.stderr
     assert files_under(tmp_path) == []
