@@ -1064,6 +1064,42 @@ def fly_summary_lines(plan, runs, scenario_name, wall, summaries):
     return lines
 
 
+def _sweep_case(path, case):
+    """The group name of ``case`` in the sweep file ``path`` (ConfigError: not a sweep file,
+    or no such case)."""
+    from supercav_cli import results
+    from supercav_cli.errors import ConfigError
+    from supercav_cli.results.sweep import resolve_case
+
+    if results.load_stored_run(path).kind != "sweep":
+        raise ConfigError(f"{path}: --case {case}: not a sweep file (allowed: --case with a "
+                          f"file of supercav sweep)")
+    return resolve_case(path, case)
+
+
+def _case_plan(path, name, out, overwrite, resume, dry_run):
+    """(plan file, fly.study.Plan) of case ``name`` of the sweep ``path`` for the fly output
+    ``out``: the file ``<out stem>.plan.h5``, written now (kept as it is by --resume, whose
+    runs were flown from it); a dry run writes nothing (the case read from a temporary
+    copy)."""
+    import tempfile
+
+    from supercav_cli.fly.study import load_plan
+    from supercav_cli.io.files import check_output
+    from supercav_cli.results.sweep import write_case_as_maneuver
+
+    target = out.with_name(f"{out.stem}.plan.h5")
+    if resume and target.exists():
+        return target, load_plan(target)
+    check_output(target, overwrite, "the plan of --case", result_file=True)
+    if dry_run:
+        with tempfile.TemporaryDirectory(prefix="supercav-fly-case-") as tmp:
+            copy = write_case_as_maneuver(path, name, Path(tmp) / target.name, command_line())
+            return target, load_plan(copy)
+    write_case_as_maneuver(path, name, target, command_line(), overwrite=True)
+    return target, load_plan(target)
+
+
 def _fly_dry_run(plan, plan_obj, out, sc, sc_path, runs, seed, names, json_out):
     """fly --dry-run: what would be flown, and in which worlds."""
     from supercav_cli.config.loader import dump_config
@@ -1088,7 +1124,11 @@ def _fly_dry_run(plan, plan_obj, out, sc, sc_path, runs, seed, names, json_out):
 @app.command()
 def fly(
     plan: Path = typer.Argument(..., help="A maneuver HDF5 file written by supercav (dive, "
-                                "turn, track, climb)."),
+                                "turn, track, climb), or a sweep file with --case."),
+    case: Optional[str] = typer.Option(None, "--case", help="With a sweep file: the case to "
+                                       "fly, by name (case_003) or swept value (90); it is "
+                                       "written beside the output as <output stem>.plan.h5, "
+                                       "the plan the fly file names."),
     scenario: Optional[str] = typer.Option(None, "--scenario", "-s", help="Scenario YAML: "
                                            "the truth model's dispersions, current, actuators, "
                                            "sensors, LQR weights (a shipped name such as "
@@ -1133,9 +1173,17 @@ def fly(
         names = _fly_controllers(controller)
         n = sc.runs if runs is None else runs
         _check_fly_counts(n, workers)
-        out = Path(output) if output is not None else Path("outputs") / f"{Path(plan).stem}-fly.h5"
-        plan_obj = load_plan(plan)
+        stem = Path(plan).stem
+        name = None
+        if case is not None:
+            name = _sweep_case(plan, case)
+            stem = f"{stem}-{name}"
+        out = Path(output) if output is not None else Path("outputs") / f"{stem}-fly.h5"
         check_output(out, overwrite, result_file=True)
+        if name is not None:  # the case as a maneuver file of its own, beside the output
+            plan, plan_obj = _case_plan(plan, name, out, overwrite, resume, dry_run)
+        else:
+            plan_obj = load_plan(plan)
         if dry_run:
             _fly_dry_run(plan, plan_obj, out, sc, sc_path, n, seed, names, json_out)
             return

@@ -46,9 +46,13 @@ def load_plan(path):
     from supercav_cli.errors import ConfigError
 
     stored = results.load_stored_run(path)
-    if stored.kind in ("trim", "sweep"):
-        raise ConfigError(f"{path}: a {stored.kind} file (allowed: a single maneuver file, "
-                          f"e.g. written by supercav dive, turn, track or climb)")
+    if stored.kind == "sweep":
+        raise ConfigError(f"{path}: a sweep file (allowed: a single maneuver file, e.g. "
+                          f"written by supercav dive, turn, track or climb; --case NAME flies "
+                          f"one case of a sweep)")
+    if stored.kind == "trim":
+        raise ConfigError(f"{path}: a trim file (allowed: a single maneuver file, e.g. "
+                          f"written by supercav dive, turn, track or climb)")
     model = build_model(stored.cfg)
     trajectory = results.stored_trajectory(path, model)
     if not (np.all(np.isfinite(trajectory.states)) and np.all(np.isfinite(trajectory.controls))):

@@ -264,3 +264,23 @@ def write_case_as_maneuver(output, name, path, command_line, overwrite=False):
                                          bool(case.attrs.get("converged", False)), extra)
             conventions.copy_members(case, h5)
     return Path(path)
+
+
+def resolve_case(output, case):
+    """The group name of a sweep output's case given as its name (``case_003``) or its swept
+    value (``90``); ConfigError naming the cases otherwise."""
+    with conventions.open_h5(output) as h5:
+        values = {n: float(h5[n].attrs.get("sweep_value", np.nan)) for n in h5
+                  if n.startswith("case_")}
+    if case in values:
+        return case
+    try:
+        wanted = float(case)
+    except ValueError:
+        wanted = None
+    found = [n for n, v in values.items() if wanted is not None and v == wanted]
+    if len(found) == 1:
+        return found[0]
+    listed = ", ".join(f"{n} ({v:g})" for n, v in sorted(values.items())) or "none"
+    raise ConfigError(f"{output}: --case {case}: no such case (allowed: a case name or its "
+                      f"swept value: {listed})")

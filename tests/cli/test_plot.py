@@ -388,6 +388,38 @@ def test_report_flies_the_nearest_cases_and_tabulates_their_fly_files(report, tm
         write_case_as_maneuver(out / "dives.h5", "case_009", tmp_path / "x.h5", "")
 
 
+def test_fly_flies_a_case_of_a_sweep_file(report, tmp_path, monkeypatch):
+    """`supercav fly SWEEP.h5 --case VALUE`: the case written beside the output as the plan
+    the fly file names, flown as the report's fly section flew it (same summary); a sweep
+    without --case, an unknown case and --case on a maneuver file are refused in one line;
+    a dry run writes nothing."""
+    import json
+
+    d, _, _ = report
+    sweep = d / "out" / "dives.h5"
+    monkeypatch.chdir(tmp_path)
+    res = cli("fly", sweep, "--case", 6, "--dry-run")
+    assert res.exit_code == 0 and "dive to depth 6 m" in res.output, res.output
+    assert list(tmp_path.iterdir()) == []
+    res = cli("fly", sweep, "--case", 6, "-s", "dispersed.yaml", "--runs", 2, "-o", "six.h5",
+              "-q")
+    assert res.exit_code == 0, res.output
+    with h5py.File("six.h5", "r") as h5:
+        assert h5.attrs["plan"] == "six.plan.h5"
+        mine = json.loads(h5.attrs["summary"])
+    with h5py.File(d / "out" / "fly" / "dives-case_001-fly.h5", "r") as h5:
+        assert mine == json.loads(h5.attrs["summary"])
+    assert read_result("six.plan.h5")["value"] == 6.0
+    for args, words in ((["fly", sweep], "a sweep file (allowed: a single maneuver file"),
+                        (["fly", sweep, "--case", 7], "--case 7: no such case (allowed: a case "
+                         "name or its swept value: case_000 (3), case_001 (6))"),
+                        (["fly", "six.plan.h5", "--case", 6], "--case 6: not a sweep file")):
+        res = cli(*args, "-o", "other.h5")
+        assert res.exit_code == 2 and words in res.output and "Traceback" not in res.output, \
+            res.output
+    assert not (tmp_path / "other.h5").exists()
+
+
 def test_report_refuses_to_overwrite_and_resumes(report):
     d, sweeps, _ = report
     out = d / "out"
