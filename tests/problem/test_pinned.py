@@ -2,12 +2,8 @@
 regenerated only by scripts/pin_results.py), every case checked from its file, and the
 paper's qualitative claims (Fig. 8, 11, 17) asserted on the same data.
 
-One `supercav report --workers 1` run of the shipped sweeps feeds every test here: 297 s
-alone on a cold cache, 325-351 s beside the suite's other worker, the suite's longest file (one
-process: with 2 workers its pool only competed with the suite's other worker for the 2 cores;
-the suite took 6 min 25 s with 2, 6 min 15 s with 1). On a 2-core AMD EPYC (2026-12-18) the
-same run took 787 s alone and 754-853 s in the suite: 334 s of it the tracking sweep, 219 s
-of that its 150 -> 180 deg continuation step (docs/solver.md, mumps_pivtol).
+One `supercav report --workers 1` run of the shipped sweeps feeds every test here (the
+suite's longest fixture), its fly section on a budget of FLY_RUNS runs per plan.
 """
 
 import json
@@ -27,9 +23,8 @@ from supercav_cli.config.physics import build_model
 from supercav_cli.results.plot_data import read_result
 from supercav_cli.solve.verify import fly
 
-# the report behind every test here takes 13 min alone on the 2-core AMD machine, beyond the
-# suite's 900 s per-test guard when the machine is busy: a longer guard (no wall time is
-# asserted, a hang still fails)
+# the report behind every test here can take longer than the suite's 900 s per-test guard on
+# a busy 2-core machine: a longer guard (no wall time is asserted, a hang still fails)
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(2700)]
 REFERENCE = json.loads((Path(__file__).parents[1] / "reference" /
                         "shipped_results.json").read_text())
