@@ -1238,7 +1238,7 @@ def _fly_study(plan, plan_obj, out, sc, names, runs, seed, workers, client, resu
     from supercav_cli.config.loader import dump_config
     from supercav_cli.fly import store
     from supercav_cli.fly.errors import ERROR_NAMES
-    from supercav_cli.fly.study import run_study, summary
+    from supercav_cli.fly.study import run_study, stored_gains, summary
     from supercav_cli.results import fly as fly_file
 
     scenario_yaml = dump_config(sc, width=80)
@@ -1265,13 +1265,9 @@ def _fly_study(plan, plan_obj, out, sc, names, runs, seed, workers, client, resu
                         client)
     summaries = {c: summary(rs) for c, rs in results.items()}
     wall = time.perf_counter() - start
-    gains = None
-    if {"lqr", "replan"} & set(names):  # the tracker's gains, as the workers made them
-        from supercav_cli.fly.study import tracker_gains
-
-        gains = tracker_gains(plan_obj, sc)
     fly_file.write_study(out, plan, plan_obj, scenario_yaml, seed, results, summaries,
-                         command_line(), overwrite, gains, ERROR_NAMES)
+                         command_line(), overwrite, stored_gains(plan_obj, sc, names),
+                         ERROR_NAMES)
     parts.remove()  # the output holds every run now
     return summaries, wall
 

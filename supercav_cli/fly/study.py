@@ -46,13 +46,10 @@ def load_plan(path):
     from supercav_cli.errors import ConfigError
 
     stored = results.load_stored_run(path)
-    if stored.kind == "sweep":
-        raise ConfigError(f"{path}: a sweep file (allowed: a single maneuver file, e.g. "
-                          f"written by supercav dive, turn, track or climb; --case NAME flies "
-                          f"one case of a sweep)")
-    if stored.kind == "trim":
-        raise ConfigError(f"{path}: a trim file (allowed: a single maneuver file, e.g. "
-                          f"written by supercav dive, turn, track or climb)")
+    if stored.kind in ("trim", "sweep"):
+        hint = "; --case NAME flies one case of a sweep" if stored.kind == "sweep" else ""
+        raise ConfigError(f"{path}: a {stored.kind} file (allowed: a single maneuver file, "
+                          f"e.g. written by supercav dive, turn, track or climb{hint})")
     model = build_model(stored.cfg)
     trajectory = results.stored_trajectory(path, model)
     if not (np.all(np.isfinite(trajectory.states)) and np.all(np.isfinite(trajectory.controls))):
@@ -118,6 +115,12 @@ def tracker_gains(plan, scenario):
     return lqr.plan_gains(model.dynamics, plan.reference, plan.t_final, scenario.sensors.rate_hz,
                           q, r, w.final_factor * q, scenario.actuators.time_constant,
                           dead_samples(scenario))
+
+
+def stored_gains(plan, scenario, controllers):
+    """The tracker's gains a fly file stores (tracker_gains, as the workers made them), None
+    when no controller of the study tracks with them."""
+    return tracker_gains(plan, scenario) if {"lqr", "replan"} & set(controllers) else None
 
 
 def dead_samples(scenario):
@@ -255,11 +258,6 @@ def _durations(time):
     return np.append(np.diff(time), 0.0)
 
 
-def ventilated(model):
-    """Does the model's cavity take its gas from the control 'ventilation'?"""
-    return model.cavitation is not None and model.cavitation.cavity_pressure == "ventilated"
-
-
 def judge(plan, truth_model, scenario, flight):
     """The figures of one flight in the truth model (the module docstring)."""
     m = truth_model
@@ -319,7 +317,7 @@ class Study:
         self.cavitation = ambient_cavitation(plan.cfg) \
             if scenario.physics.sigma == "ambient" else None
         self.gas = scenario.physics.gas == "inventory"
-        if self.gas and not ventilated(plan.model):
+        if self.gas and not plan.cfg.environment.cavitation.ventilated:
             from supercav_cli.errors import ConfigError
 
             raise ConfigError("scenario physics.gas: inventory needs a plan with a ventilated "

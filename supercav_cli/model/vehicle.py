@@ -41,6 +41,11 @@ def _vec(a):
     return ca.DM(a) if isinstance(a, np.ndarray) else a
 
 
+# the outputs of every breakdown function (the quasi-steady, the delayed, at a given sigma)
+BREAKDOWN_OUTPUTS = ["forces", "moments", "immersion", "alpha_p", "h_p", "sigma",
+                     "cavity_pressure"]
+
+
 @dataclass(frozen=True)
 class MemoryFunctions:
     """The delayed cavity (environment.cavitation.memory: delayed). Inputs (y, u, then the
@@ -341,10 +346,8 @@ class VehicleModel:
         ld = self.loads(y, u)
         self.component_names = tuple(ld["force"])
         outputs = self._outputs(ld)
-        self.breakdown = ca.Function(
-            "breakdown", [y, u], outputs, ["y", "u"],
-            ["forces", "moments", "immersion", "alpha_p", "h_p", "sigma",
-             "cavity_pressure"])
+        self.breakdown = ca.Function("breakdown", [y, u], outputs, ["y", "u"],
+                                     BREAKDOWN_OUTPUTS)
         self.contact = ca.Function("contact", [y, u], [ld["alpha_p"], ld["h_p"]], ["y", "u"],
                                    ["alpha_p", "h_p"])
         self.sigma_function = ca.Function("sigma", [y, u], [ld["sigma"]], ["y", "u"], ["sigma"])
@@ -361,8 +364,6 @@ class VehicleModel:
         names = [f"m_{name}" for name in self.MEMORY_STATIONS]
         flat = hist
         ld = self.loads(y, u, hist)
-        names_out = ["forces", "moments", "immersion", "alpha_p", "h_p", "sigma",
-                     "cavity_pressure"]
         self.memory = MemoryFunctions(
             dynamics=ca.Function("memory_dynamics", [y, u, *flat],
                                  [ca.cse(self.derivative(y, u, hist))], ["y", "u", *names],
@@ -373,7 +374,7 @@ class VehicleModel:
                                   [ca.vertcat(*ld["immersion"])], ["y", "u", *names],
                                   ["immersion"]),
             breakdown=ca.Function("memory_breakdown", [y, u, *flat], self._outputs(ld),
-                                  ["y", "u", *names], names_out),
+                                  ["y", "u", *names], BREAKDOWN_OUTPUTS),
             delays=ca.Function("delays", [y], [self.delays(y)], ["y"], ["delays"]),
             quantities=ca.Function("memory_quantities", [y, u], [self.memory_quantities(y, u)],
                                    ["y", "u"], ["m"]),
@@ -388,8 +389,7 @@ class VehicleModel:
         s = ca.SX.sym("sigma")
         return ca.Function("breakdown_at_sigma", [y, u, s],
                            self._outputs(self.loads(y, u, sigma=s)), ["y", "u", "sigma_in"],
-                           ["forces", "moments", "immersion", "alpha_p", "h_p", "sigma",
-                            "cavity_pressure"])
+                           BREAKDOWN_OUTPUTS)
 
     def _outputs(self, ld):
         """The breakdown's outputs from loads(): forces and moments (components x 3), fin

@@ -252,7 +252,7 @@ def write_case_as_maneuver(output, name, path, command_line, overwrite=False):
     attributes under the root, with the sweep's model config), so that a command that reads
     one maneuver (fly, verify, plot) reads it."""
     with conventions.open_h5(output) as src:
-        if name not in src or "config" not in src.attrs:
+        if name not in src:
             raise ConfigError(f"{output}: no case {name!r} (allowed: "
                               f"{', '.join(n for n in src if n.startswith('case_'))})")
         case = src[name]

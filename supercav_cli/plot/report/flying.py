@@ -74,19 +74,19 @@ def margin_plan(sweep, sweep_path, value, path, command_line, seed=None):
     return run
 
 
-def fly_plans(fam, sweeps, outdir, figdir, runs, scenario=DEFAULT_SCENARIO, workers=1,
-              seed=0, command_line="", say=None, margin=True):
+def fly_plans(fam, sweeps, outdir, figdir, runs, sc, scenario_name, workers=1, seed=0,
+              command_line="", say=None, margin=True):
     """[FlownPlan] of the section's plans whose sweeps ran (``fam``: {role: sweep dict},
-    ``sweeps``: the report's [(stem, path, SweepFile, role)]); ``margin``: each also planned
-    with MARGIN; ``runs`` 0: none."""
+    ``sweeps``: the report's [(stem, path, SweepFile, role)]), flown in the Scenario ``sc``
+    (its file ``scenario_name``); ``margin``: each also planned with MARGIN; ``runs`` 0:
+    none."""
     say = say or (lambda m: None)
     if runs <= 0:
         return []
-    from supercav_cli.config.loader import dump_config, load_scenario
+    from supercav_cli.config.loader import dump_config
     from supercav_cli.plot.render import make_dir
     from supercav_cli.results.sweep import write_case_as_maneuver
 
-    sc, _ = load_scenario(scenario)
     scenario_yaml = dump_config(sc, width=80)
     folder = Path(outdir) / "fly"
     first = {role: (stem, path, sweep) for stem, path, sweep, role in reversed(sweeps)}
@@ -116,7 +116,7 @@ def fly_plans(fam, sweeps, outdir, figdir, runs, scenario=DEFAULT_SCENARIO, work
                 say(f"fly: the margin plan of {label} "
                     f"{'does not fly' if run.converged else 'did not converge'}; not flown")
         for planned, path in plans:
-            say(f"fly: {label} ({planned}), {runs} runs of {Path(scenario).name}")
+            say(f"fly: {label} ({planned}), {runs} runs of {scenario_name}")
             out.append(_fly_one(path, label, planned, stem, case, sc, scenario_yaml, runs,
                                 seed, workers, figdir, command_line))
     return out
@@ -128,7 +128,7 @@ def _fly_one(plan_file, label, planned, stem, case, sc, scenario_yaml, runs, see
     import time
 
     from supercav_cli.fly.errors import ERROR_NAMES
-    from supercav_cli.fly.study import load_plan, run_study, summary, tracker_gains
+    from supercav_cli.fly.study import load_plan, run_study, stored_gains, summary
     from supercav_cli.plot.render import plot_file
     from supercav_cli.results import fly as fly_file
 
@@ -139,7 +139,8 @@ def _fly_one(plan_file, label, planned, stem, case, sc, scenario_yaml, runs, see
     plan = load_plan(plan_file)
     fly_path = plan_file.with_name(f"{plan_file.stem}-fly.h5")
     fly_file.write_study(fly_path, plan_file, plan, scenario_yaml, seed, flown, summaries,
-                         command_line, True, tracker_gains(plan, sc), ERROR_NAMES)
+                         command_line, True, stored_gains(plan, sc, CONTROLLERS),
+                         ERROR_NAMES)
     paths, _ = plot_file(fly_path, figdir, overwrite=True)
     names = [p.name for p in paths if any(p.stem.endswith(k) for k in FIGURE_KEYS)]
     return FlownPlan(label, planned, stem, case["name"], float(case["value"]), plan_file,

@@ -220,16 +220,17 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
                fly_scenario=DEFAULT_SCENARIO, fly_margin=True):
     """Run the sweeps into ``outdir``, write the figures and report.md; ``fly_runs`` > 0:
     the dive, turn and intercept also flown that many times in ``fly_scenario``, and with
-    ``fly_margin`` also planned with an actuator margin and flown (plot/report/flying.py). Returns a dict (report path, claims, wall time, converged,
-    the flown plans)."""
+    ``fly_margin`` also planned with an actuator margin and flown (plot/report/flying.py).
+    Returns a dict (report path, claims, wall time, converged, the flown plans)."""
     say = progress or (lambda m: None)
     start = time.perf_counter()
     outdir = Path(outdir)
     sweeps = planned_sweeps(outdir, sweeps_dir, resume, overwrite, physics)
+    scenario = None
     if fly_runs:  # a bad scenario is refused before anything is solved
         from supercav_cli.config.loader import load_scenario
 
-        load_scenario(fly_scenario)
+        scenario, _ = load_scenario(fly_scenario)
     make_dir(outdir)
     figdir = outdir / "figures"
     make_dir(figdir)
@@ -251,8 +252,8 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
     if "dives" in fam:
         trims["dives"] = trim_controls(fam["dives"]["config"])
     claims = check_claims(fam, trims)
-    flown = fly_plans(fam, sweeps, outdir, figdir, fly_runs, fly_scenario, workers,
-                      command_line=command_line, say=say, margin=fly_margin)
+    flown = fly_plans(fam, sweeps, outdir, figdir, fly_runs, scenario, Path(fly_scenario).name,
+                      workers, command_line=command_line, say=say, margin=fly_margin)
     wall = time.perf_counter() - start
     text = render_markdown(sweeps, data, fam, runs, figures, claims, wall, command_line,
                            timings, flown, Path(fly_scenario).name)
