@@ -1134,9 +1134,11 @@ def fly(
                                            "sensors, LQR weights (a shipped name such as "
                                            "dispersed.yaml works from any folder). Default: "
                                            "the shipped configs/scenarios/nominal.yaml."),
-    controller: Optional[List[str]] = typer.Option(None, "--controller", help="open-loop, lqr "
-                                                   "or replan; repeat for several (they fly the "
-                                                   "same worlds). Default: open-loop and lqr."),
+    controller: Optional[List[str]] = typer.Option(None, "--controller", help="open-loop, lqr, "
+                                                   "lqr-water (the LQR against the water, the "
+                                                   "current estimated) or replan; repeat for "
+                                                   "several (they fly the same worlds). "
+                                                   "Default: open-loop and lqr."),
     runs: Optional[int] = typer.Option(None, "--runs", help="Number of runs. Default: the "
                                        "scenario's runs."),
     seed: int = typer.Option(0, "--seed", help="Run k's world depends only on (seed, k)."),

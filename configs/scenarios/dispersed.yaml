@@ -30,6 +30,14 @@ lqr:
   control_fraction: 0.25
   final_factor: 10.0
 success: {position: 1.0, attitude_deg: 2.0, overrun: 0.1}
+# the lqr-water controller's filter (docs/fly.md): the current's prior, 1 sigma, and the
+# model errors it must not take for current (a body-axis acceleration bias, white noise)
+current_filter:
+  current: 0.3                # m/s, each horizontal axis
+  vertical: 0.05              # m/s
+  acceleration_bias: 3.0      # m/s^2, each body axis
+  acceleration: 1.0           # m/s^2 per sqrt(Hz), on each velocity component
+  angular_acceleration: 1.0   # rad/s^2 per sqrt(Hz), on each rate
 # the truth model integrated by Runge-Kutta with 1 ms substeps (CVODES at 1e-9 agrees to
 # ~1e-6 m, tests/fly; at a small fraction of the cost per run)
 integration: {method: rk4, step: 1.0e-3}

@@ -98,7 +98,8 @@ class MonteCarlo(Strict):
     scenario: str = Field("dispersed.yaml", description="fly scenario: a shipped name or a "
                           "path relative to the design file")
     runs: Count(ge=1, le=10000) = Field(20, description="runs per leg and vehicle")
-    controller: Literal["open-loop", "lqr", "replan"] = "lqr"
+    # the fly controllers (config/scenario.CONTROLLERS, a sibling layer; tests/unit/test_design)
+    controller: Literal["open-loop", "lqr", "lqr-water", "replan"] = "lqr"
     seed: Count(ge=0) = 0
 
 

@@ -151,6 +151,22 @@ class LqrWeights(Strict):
     final_factor: Range(0, 1e6, lo_open=False, doc="factor on Q at the final time") = 10.0
 
 
+class CurrentFilter(Strict):
+    """The ``lqr-water`` controller's Kalman filter of the current (fly/current.py): the
+    current's prior (1 sigma, before the first measurement) and the model's errors, as white
+    accelerations of the velocity and the rates, that the filter does not take for current."""
+
+    current: Range(0, 10, unit="m/s", doc="1 sigma, each horizontal axis") = 0.3
+    vertical: Range(0, 10, unit="m/s", doc="1 sigma, upward") = 0.05
+    # a constant body-axis acceleration the model does not have (thrust, drag, mass errors),
+    # estimated beside the current so that it is not taken for current
+    acceleration_bias: Range(0, 1e3, lo_open=False, unit="m/s^2",
+                             doc="1 sigma, each body axis") = 3.0
+    acceleration: Range(0, 1e3, unit="m/s^2 per sqrt(Hz)", doc="on each velocity component") = 1.0
+    angular_acceleration: Range(0, 1e3, unit="rad/s^2 per sqrt(Hz)",
+                                doc="on each rate") = 1.0
+
+
 class Replanning(Strict):
     """The ``replan`` controller: the maneuver solved again from the measured state at
     ``rate_hz`` (shrinking horizon, the same end condition), on ``intervals`` intervals of the
@@ -198,10 +214,11 @@ class Scenario(Strict):
     actuators: Actuators = Actuators()
     sensors: Sensors = Sensors()
     lqr: LqrWeights = LqrWeights()
+    current_filter: CurrentFilter = CurrentFilter()
     replan: Replanning = Replanning()
     success: Success = Success()
     integration: Integration = Integration()
     runs: Count(ge=1, le=100000) = 1  # default of --runs
 
 
-CONTROLLERS = ("open-loop", "lqr", "replan")
+CONTROLLERS = ("open-loop", "lqr", "lqr-water", "replan")

@@ -20,12 +20,15 @@ from pathlib import Path
 import numpy as np
 
 from supercav_cli.config.scenario import CONTROLLERS
-from supercav_cli.fly import lqr
+from supercav_cli.fly import current, lqr
+from supercav_cli.fly.errors import VEL
 from supercav_cli.fly.flight import (Plan, TruthFlight, ambient_cavitation, error_of, fly,
-                                     truth_params)
+                                     rotation, truth_params)
 from supercav_cli.fly.world import sample
+from supercav_cli.model.states import STATE
 from supercav_cli.problem.acceptance import Tolerances
 
+ATTITUDE = STATE.slices("attitude")
 WILSON_Z = 1.959963984540054  # the two-sided 95 % normal quantile
 
 
@@ -106,6 +109,40 @@ class LqrTracker:
         return c
 
 
+class WaterTracker(LqrTracker):
+    """The LQR fed the velocity relative to the water: the measured velocity over ground less
+    the current that a Kalman filter estimates along the plan (fly/current.py). The position
+    stays over ground, so a cross-current is met by crabbing, not by sideslip (docs/fly.md)."""
+
+    name = "lqr-water"
+
+    def __init__(self, gains, filter_gains, *args):
+        super().__init__(gains, *args)
+        self.estimate = current.CurrentEstimate(filter_gains)
+        self.deviation = np.zeros(self.nu)  # the actuators' deviation over the last sample
+        self.current = np.zeros(3)  # the newest estimate, m/s (inertial)
+
+    def correction(self, k, t, x_hat, y_hat, u_ref, actuators):
+        if self.lagged:  # the actuators moved over the last sample: the mean of its two ends
+            now = actuators - u_ref
+            acting, self.deviation = 0.5 * (self.deviation + now), now
+        else:  # without lag the correction of dead-time samples ago acted over the last one
+            acting = self.deviation
+        self.current = self.estimate.update(k, x_hat, acting)
+        x = np.array(x_hat, float)
+        x[VEL] -= rotation(y_hat[ATTITUDE]).T @ self.current
+        acts_next = self.past[-1] if self.delay else None  # c_k-delay acts over this sample
+        c = self.about(k, x, u_ref, actuators)
+        if not self.lagged:
+            self.deviation = c if acts_next is None else acts_next
+        return c
+
+    def figures(self, t_final):
+        """The current's estimate at the last sample, m/s (inertial x, y, z)."""
+        return dict(zip(("current_estimate_x", "current_estimate_y", "current_estimate_z"),
+                        map(float, self.current)))
+
+
 def tracker_gains(plan, scenario):
     """The LQR gains of a plan under a scenario's weights and controller rate."""
     w, model = scenario.lqr, plan.model
@@ -117,10 +154,26 @@ def tracker_gains(plan, scenario):
                           dead_samples(scenario))
 
 
+TRACKED = {"lqr", "lqr-water", "replan"}  # the controllers that track with the LQR's gains
+
+
 def stored_gains(plan, scenario, controllers):
     """The tracker's gains a fly file stores (tracker_gains, as the workers made them), None
     when no controller of the study tracks with them."""
-    return tracker_gains(plan, scenario) if {"lqr", "replan"} & set(controllers) else None
+    return tracker_gains(plan, scenario) if TRACKED & set(controllers) else None
+
+
+def current_filter_gains(plan, scenario, gains):
+    """The lqr-water controller's filter along the plan (fly/current.py), at the samples of
+    the LQR's ``gains``."""
+    times = gains.times
+    steps = np.diff(np.append(times, plan.t_final))
+    attitudes = np.array([plan.reference(t)[0][ATTITUDE] for t in times])
+    p0, q, r = current.noise_variances(scenario.current_filter, scenario.sensors,
+                                       scenario.initial_errors,
+                                       scenario.current.random_walk,
+                                       1.0 / scenario.sensors.rate_hz)
+    return current.filter_gains(gains.a, gains.b, attitudes, steps, p0, q, r)
 
 
 def dead_samples(scenario):
@@ -217,12 +270,15 @@ def build_replanner(plan, scenario):
                      scenario.replan.max_iter)
 
 
-def make_controller(name, plan, gains, scenario, replanner=None):
+def make_controller(name, plan, gains, scenario, replanner=None, filter_gains=None):
     m = plan.model
     if name == "open-loop":
         return OpenLoop(m.n_controls)
-    lqr_ = LqrTracker(gains, m.n_controls, scenario.actuators.time_constant,
-                      dead_samples(scenario), m.control_lower, m.control_upper)
+    args = (m.n_controls, scenario.actuators.time_constant, dead_samples(scenario),
+            m.control_lower, m.control_upper)
+    if name == "lqr-water":
+        return WaterTracker(gains, filter_gains, *args)
+    lqr_ = LqrTracker(gains, *args)
     if name == "lqr":
         return lqr_
     if name == "replan":
@@ -309,8 +365,9 @@ class Study:
 
     def __init__(self, plan, scenario, controllers):
         self.plan, self.scenario, self.names = plan, scenario, tuple(controllers)
-        tracked = {"lqr", "replan"} & set(self.names)
-        self.gains = tracker_gains(plan, scenario) if tracked else None
+        self.gains = stored_gains(plan, scenario, self.names)
+        self.filter_gains = current_filter_gains(plan, scenario, self.gains) \
+            if "lqr-water" in self.names else None
         self.replanner = build_replanner(plan, scenario) if "replan" in self.names else None
         self._truth = {}
         # sigma from depth and speed in the truth model (scenario.physics.sigma: ambient)
@@ -349,11 +406,12 @@ class Study:
             world = sample(self.scenario, seed, k)  # drawn afresh: the same noise for each
             truth = self.truth(world.parameters)
             controller = make_controller(name, self.plan, self.gains, self.scenario,
-                                         self.replanner)
+                                         self.replanner, self.filter_gains)
             flight = fly(self.plan, truth, world, controller, self.scenario)
             figures = judge(self.plan, truth.model, self.scenario, flight)
-            if isinstance(controller, ReplanTracker):
+            if isinstance(controller, (ReplanTracker, WaterTracker)):
                 figures["extra"].update(controller.figures(self.plan.t_final))
+            if isinstance(controller, ReplanTracker):
                 figures["extra"]["replan_log"] = controller.log
             out[name] = RunResult(k, name, world.parameters, flight.time, flight.states,
                                   flight.commanded, flight.applied, **figures)

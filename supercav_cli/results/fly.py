@@ -109,6 +109,10 @@ def _write_controller(group, plan, runs, summary):
         for name, unit, long_name in REPLAN_FIGURES:
             write_dataset(group, name, [r.extra[name] for r in runs], unit, long_name,
                           ("run",))
+    if "current_estimate_x" in runs[0].extra:  # the lqr-water controller: its filter's end
+        for name, unit, long_name in WATER_FIGURES:
+            write_dataset(group, name, [r.extra[name] for r in runs], unit, long_name,
+                          ("run",))
 
 
 REPLAN_FIGURES = (
@@ -120,3 +124,6 @@ REPLAN_FIGURES = (
     ("solve_time_median", "s", "median solve time of the run's re-plans"),
     ("solve_time_max", "s", "longest solve time of the run's re-plans"),
 )
+WATER_FIGURES = tuple((f"current_estimate_{axis}", "m/s",
+                       f"the estimated current at the end of the flight, inertial {axis}")
+                      for axis in "xyz")

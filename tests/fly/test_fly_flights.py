@@ -85,6 +85,34 @@ def test_a_steady_current_moves_the_open_loop_flight_by_w_times_t(plan, current)
         assert tracked.end_value < 0.75 * moved.end_value  # the tracker cuts the miss (by ~half)
 
 
+@pytest.mark.parametrize("current", [{"speed": 0.3, "direction_deg": 30.0},
+                                     {"speed": 1.0, "direction_deg": 90.0}])
+def test_the_water_tracker_finds_a_steady_current_and_misses_less(plan_file, plan, tmp_path,
+                                                                 current):
+    """In a steady horizontal current (ideal actuators and sensors) lqr-water's filter ends
+    within 5 mm/s of the true current, and the dive, tracked against the water, misses less
+    than the LQR that fights the current's ground velocity. The command line writes the
+    estimate per run."""
+    speed, direction = current["speed"], np.radians(current["direction_deg"])
+    w = np.array([speed * np.cos(direction), speed * np.sin(direction), 0.0])
+    r = Study(plan, scenario(current=current), ["lqr", "lqr-water"]).run(0, 0)
+    water = r["lqr-water"]
+    estimate = [water.extra[f"current_estimate_{axis}"] for axis in "xyz"]
+    assert np.allclose(estimate, w, atol=5e-3), estimate
+    assert water.success and water.end_value < r["lqr"].end_value
+    text = (f"current: {{speed: {speed}, direction_deg: {current['direction_deg']}}}\n"
+            "integration: {method: rk4, step: 0.001}\n")
+    (tmp_path / "s.yaml").write_text(text)
+    res = CliRunner().invoke(app, ["fly", str(plan_file), "-s", str(tmp_path / "s.yaml"),
+                                   "--controller", "lqr-water", "-o", str(tmp_path / "f.h5"),
+                                   "-q"])
+    assert res.exit_code == 0, res.output
+    with h5py.File(tmp_path / "f.h5") as f:
+        stored = [f[f"lqr-water/current_estimate_{axis}"][0] for axis in "xyz"]
+        assert f["lqr-water/current_estimate_y"].attrs["units"] == "m/s"
+    assert np.allclose(stored, w, atol=5e-3), stored
+
+
 def test_the_success_rule_is_the_end_condition_at_its_boundary(plan):
     """A vertical current chosen to end the dive exactly 0.9 m off (the still-water flight's
     own final error e and w_z T add: |e - w_z T| = 0.9) passes a rule of 0.901 m and fails
@@ -152,6 +180,12 @@ def test_fly_refuses_a_trim_file_and_an_existing_output(plan_file, tmp_path):
     res = CliRunner().invoke(app, ["fly", str(plan_file), "-o", str(tmp_path / "o.h5")])
     assert res.exit_code == 4 and "file exists" in res.stderr, res.stderr
     assert (tmp_path / "o.h5").read_text() == "keep"
+    res = CliRunner().invoke(app, ["fly", str(plan_file), "--controller", "pid", "-o",
+                                   str(tmp_path / "p.h5")])
+    assert res.exit_code == 2 and "Traceback" not in res.output
+    assert res.stderr.strip().splitlines() == [
+        "supercav: error: --controller: unknown controller 'pid' (allowed: open-loop, lqr, "
+        "lqr-water, replan)"]
 
 
 def test_runge_kutta_truth_flight_agrees_with_cvodes(plan):

@@ -9,7 +9,7 @@ import pytest
 import scipy.linalg
 
 from supercav_cli.config.scenario import Normal, Scenario, Uniform
-from supercav_cli.fly import errors, lqr
+from supercav_cli.fly import current, errors, lqr
 from supercav_cli.fly.flight import error_of, rotation
 from supercav_cli.fly.study import wilson_interval
 from supercav_cli.fly.world import draw, sample
@@ -170,6 +170,89 @@ def test_augmented_lag_and_dead_time_reduce_to_the_plain_step():
     ad_d, bd_d = lqr.augmented(a, b, h, delay=1)
     assert np.allclose(ad_d[:5, 5:], bd) and np.allclose(bd_d[5:], np.eye(2))
     assert np.allclose(bd_d[:5], 0)
+
+
+# ----------------------------------------------------------------------------- current filter
+def _yaw(psi):
+    c, s = np.cos(psi), np.sin(psi)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _about(axis, angle):
+    """The rotation matrix and quaternion of ``angle`` about the unit ``axis`` (Rodrigues)."""
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    r = np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+    return r, np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * np.asarray(axis)])
+
+
+def test_the_current_and_the_bias_enter_the_filter_as_hand_derived():
+    """Over one sample h, with the kinematics r' = R v_rel + w and v_rel' = b only: the
+    current moves the position by w h, the bias the velocity by b h and the position by
+    R b h^2 / 2; the measured velocity over ground is v_rel + R^T w (body axes)."""
+    h, r = 0.01, _yaw(np.radians(30))
+    a = np.zeros((errors.N_ERROR, errors.N_ERROR))
+    a[errors.POS, errors.VEL] = r
+    f, g = current.transition(a, np.zeros((errors.N_ERROR, 2)), h)
+    cur, bias = current.CURRENT, current.BIAS
+    assert np.allclose(f[errors.POS, cur], h * np.eye(3), atol=1e-15)
+    assert np.allclose(f[errors.VEL, bias], h * np.eye(3), atol=1e-15)
+    assert np.allclose(f[errors.POS, bias], r * h**2 / 2, atol=1e-15)
+    assert np.allclose(f[errors.POS, errors.VEL], r * h, atol=1e-15)
+    assert np.array_equal(f[current.N_ERROR:, current.N_ERROR:], np.eye(6))
+    assert not f[current.N_ERROR:, :current.N_ERROR].any() and not g.any()
+    # the measurement: a quaternion of 30 deg yaw, a water-relative velocity and a current
+    q = np.array([np.cos(np.radians(15)), 0.0, 0.0, np.sin(np.radians(15))])
+    s = np.zeros(current.N_FILTER)
+    v_rel, w = np.array([80.0, 1.0, -2.0]), np.array([0.3, -0.2, 0.05])
+    s[errors.VEL], s[cur] = v_rel, w
+    z = current.measurement(q) @ s
+    assert np.allclose(z[errors.VEL], r.T @ (r @ v_rel + w), atol=1e-12)
+
+
+def test_the_filter_finds_a_constant_current_beside_a_body_acceleration_bias():
+    """A linear vehicle (damped velocities and rates, the position from R v_rel + w) turning
+    90 deg about a tilted axis, with a constant current w and a constant body-axis acceleration b, flown
+    by the exact matrix exponential of the continuous system (scipy, not fly/lqr's) under
+    random held inputs. The filter, fed the noise-free measured errors, recovers w to 1 mm/s
+    however different b is: the turn separates a current (fixed in the water) from a bias
+    (fixed in the body). (Along an axis that the body does not turn about the two are one.)"""
+    rng = np.random.default_rng(5)
+    n, nu, steps, h = errors.N_ERROR, 2, 300, 0.01
+    b_in = rng.standard_normal((n, nu))
+    w_true, b_true = np.array([0.25, -0.15, 0.04]), np.array([1.5, -0.8, 0.6])
+    axis = np.array([0.0, 1.0, 1.0]) / np.sqrt(2)
+    a_list, q_list, r_list = [], [], []
+    for k in range(steps):
+        r_k, q_k = _about(axis, np.radians(90) * k / steps)
+        a = np.zeros((n, n))
+        a[errors.VEL, errors.VEL] = -2.0 * np.eye(3)
+        a[errors.RATE, errors.RATE] = -np.eye(3)
+        a[errors.ATT, errors.RATE] = np.eye(3)
+        a[errors.POS, errors.VEL] = r_k
+        a_list.append(a)
+        q_list.append(q_k)
+        r_list.append(r_k)
+    sc = Scenario()
+    p0, q, r = current.noise_variances(sc.current_filter, sc.sensors, sc.initial_errors,
+                                       0.0, h)
+    gains = current.filter_gains(np.array(a_list), np.tile(b_in, (steps, 1, 1)),
+                                 np.array(q_list), np.full(steps, h), p0, q, r)
+    estimate = current.CurrentEstimate(gains)
+    x = np.zeros(n)  # the start as the prior says (Scenario's initial errors are zero)
+    u = np.zeros(nu)
+    for k in range(steps):
+        z = x.copy()
+        z[errors.VEL] += r_list[k].T @ w_true
+        w_hat = estimate.update(k, z, u)
+        u = 0.1 * rng.standard_normal(nu)  # held over the next sample
+        big = np.zeros((n + nu + 6, n + nu + 6))  # (x, u, w, b)' = [A B E; 0]
+        big[:n, :n], big[:n, n:n + nu] = a_list[k], b_in
+        big[errors.POS, n + nu:n + nu + 3] = np.eye(3)
+        big[errors.VEL, n + nu + 3:] = np.eye(3)
+        x = (scipy.linalg.expm(big * h) @ np.concatenate([x, u, w_true, b_true]))[:n]
+    assert np.allclose(w_hat, w_true, atol=1e-3), w_hat
+    prior = np.sqrt(np.diag(p0)[current.CURRENT])
+    assert np.all(gains.sigma[-1] < 0.1 * prior)
 
 
 # ----------------------------------------------------------------------------- worlds

@@ -281,3 +281,12 @@ def test_the_command_refuses_an_output_that_exists_before_solving(tmp_path):
     res = invoke(["design", path, "-o", tmp_path / "d.h5"], tmp_path)
     assert res.exit_code == 4 and "exists" in res.output
     assert (tmp_path / "d.config.yaml").read_text() == "keep me\n"
+
+
+def test_the_design_monte_carlo_offers_every_fly_controller():
+    from typing import get_args
+
+    from supercav_cli.config.design import MonteCarlo
+    from supercav_cli.config.scenario import CONTROLLERS
+
+    assert get_args(MonteCarlo.model_fields["controller"].annotation) == CONTROLLERS
