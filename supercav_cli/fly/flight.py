@@ -28,11 +28,12 @@ import casadi as ca
 import numpy as np
 
 from supercav_cli import interrupt
-from supercav_cli.fly.errors import N_ERROR, compose
+from supercav_cli.fly import errors
+from supercav_cli.fly.errors import N_ERROR
 from supercav_cli.model.params import FinTableParams
 from supercav_cli.model.states import STATE
 
-POS, VEL, ATT = STATE.slices("position", "velocity", "attitude")
+POS, VEL, RATE, ATT = STATE.slices("position", "velocity", "rate", "attitude")
 
 
 def truth_params(params, world_parameters, cavitation=None):
@@ -231,7 +232,7 @@ class TruthFlight:
     def step(self, z0, ua, ub, dt, current, eta):
         p = np.concatenate([ua, ub, [dt], current, [eta]])
         try:
-            out = np.array(self.integrator(x0=z0, p=p)["xf"].full()).ravel()
+            out = self.integrator(x0=z0, p=p)["xf"].full().ravel()
         except RuntimeError:  # CVODES failed: the flight is lost from here on
             interrupt.check()
             return np.full_like(z0, np.nan)
@@ -251,10 +252,13 @@ def breakpoints(plan, samples):
 
 
 def rotation(q4):
-    """Body-to-inertial rotation of a quaternion (numbers; model/rotation.rotation_matrix)."""
-    q0, q = q4[0], np.asarray(q4[1:4], float)
-    skew = np.array([[0, -q[2], q[1]], [q[2], 0, -q[0]], [-q[1], q[0], 0]])
-    return (q0**2 - q @ q) * np.eye(3) + 2 * np.outer(q, q) + 2 * q0 * skew
+    """Body-to-inertial rotation of a quaternion (numbers; model/rotation.rotation_matrix),
+    written out: the controller's inner loop calls it at every sample."""
+    q0, q1, q2, q3 = np.asarray(q4[:4], float).tolist()
+    return np.array([
+        [q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
+        [2 * (q1 * q2 + q0 * q3), q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2 * (q2 * q3 - q0 * q1)],
+        [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3]])
 
 
 def _ground(z, current, ny):
@@ -266,8 +270,12 @@ def _ground(z, current, ny):
 
 def _product(a, b):
     """Hamilton product of two quaternions (numbers; fly/errors.quaternion_product)."""
-    return np.concatenate([[a[0] * b[0] - a[1:] @ b[1:]],
-                           a[0] * b[1:] + b[0] * a[1:] + np.cross(a[1:], b[1:])])
+    a0, a1, a2, a3 = np.asarray(a, float).tolist()
+    b0, b1, b2, b3 = np.asarray(b, float).tolist()
+    return np.array([a0 * b0 - a1 * b1 - a2 * b2 - a3 * b3,
+                     a0 * b1 + a1 * b0 + a2 * b3 - a3 * b2,
+                     a0 * b2 - a1 * b3 + a2 * b0 + a3 * b1,
+                     a0 * b3 + a1 * b2 - a2 * b1 + a3 * b0])
 
 
 def error_of(y, y_ref):
@@ -275,19 +283,23 @@ def error_of(y, y_ref):
     q_ref = np.asarray(y_ref[ATT], float)
     dq = _product(np.concatenate([[q_ref[0]], -q_ref[1:]]), np.asarray(y[ATT], float))
     d = np.asarray(y, float) - np.asarray(y_ref, float)
-    return np.concatenate([d[VEL], d[STATE.slices("rate")], d[POS],
+    return np.concatenate([d[VEL], d[RATE], d[POS],
                            2 * (1.0 if dq[0] >= 0 else -1.0) * dq[1:]])
 
 
-_COMPOSE = None
-
-
 def compose_numeric(x, y_ref):
-    global _COMPOSE
-    if _COMPOSE is None:
-        xs, ys = ca.SX.sym("x", N_ERROR), ca.SX.sym("y", len(STATE))
-        _COMPOSE = ca.Function("compose", [xs, ys], [compose(xs, ys)])
-    return np.array(_COMPOSE(x, y_ref).full()).ravel()
+    """fly/errors.compose in numbers: the state whose error against ``y_ref`` is ``x`` (NaN
+    for an attitude error past the map's range, |dtheta| > 2)."""
+    x = np.asarray(x, float)
+    y = np.array(y_ref, float)
+    half = x[errors.ATT] / 2
+    s = half @ half
+    dq = np.concatenate([[np.sqrt(1.0 - s) if s <= 1.0 else np.nan], half])
+    y[VEL] += x[errors.VEL]
+    y[RATE] += x[errors.RATE]
+    y[POS] += x[errors.POS]
+    y[ATT] = _product(y_ref[ATT], dq)
+    return y
 
 
 def fly(plan, truth, world, controller, scenario):

@@ -10,7 +10,7 @@ import scipy.linalg
 
 from supercav_cli.config.scenario import Normal, Scenario, Uniform
 from supercav_cli.fly import current, errors, lqr
-from supercav_cli.fly.flight import error_of, rotation
+from supercav_cli.fly.flight import compose_numeric, error_of, rotation
 from supercav_cli.fly.study import wilson_interval
 from supercav_cli.fly.world import draw, sample
 from supercav_cli.model.rotation import rotation_matrix
@@ -86,7 +86,8 @@ def test_error_and_compose_are_inverse_and_small_rotations_read_as_rotation_vect
         y_ = np.array(comp(dx, ref).full()).ravel()
         assert np.linalg.norm(y_[ATT]) == pytest.approx(1.0, abs=1e-14)
         assert np.allclose(np.array(err(y_, ref).full()).ravel(), dx, atol=1e-12)
-        assert np.allclose(error_of(y_, ref), dx, atol=1e-12)  # the numeric copy
+        assert np.allclose(error_of(y_, ref), dx, atol=1e-12)  # the numeric copies
+        assert np.allclose(compose_numeric(dx, ref), y_, atol=1e-14)
     # a rotation by angle a about body axis b2: the attitude error is (0, a, 0)
     ref = _random_state(rng)
     angle = 1e-3
