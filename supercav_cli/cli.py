@@ -812,8 +812,8 @@ def report(
                                  "sweeps only)."),
     fly_runs: int = typer.Option(20, "--fly-runs", min=0, max=100_000, help="Fly the 50 m "
                                  "dive, the 90 deg turn and the 90 deg intercept this many "
-                                 "times in --fly-scenario, open loop and with the LQR "
-                                 "(supercav fly); 0: no fly section."),
+                                 "times in --fly-scenario, open loop, with the LQR and "
+                                 "with lqr-water (supercav fly); 0: no fly section."),
     fly_scenario: str = typer.Option("dispersed.yaml", "--fly-scenario", help="Scenario "
                                      "YAML of the fly section (a shipped name works from any "
                                      "folder)."),

@@ -368,7 +368,7 @@ def test_report_flies_the_nearest_cases_and_tabulates_their_fly_files(report, tm
                                  ("turns-case_000", "turn 10 deg", "as shipped")):
         with h5py.File(out / "fly" / f"{stem}-fly.h5", "r") as h5:
             summaries = json.loads(h5.attrs["summary"])
-        assert set(summaries) == {"open-loop", "lqr"}
+        assert set(summaries) == {"open-loop", "lqr", "lqr-water"}
         for controller, s in summaries.items():
             row = [ln for ln in section.splitlines()
                    if ln.startswith(f"| {label} | {planned} |") and f"| {controller} |" in ln]
@@ -378,7 +378,8 @@ def test_report_flies_the_nearest_cases_and_tabulates_their_fly_files(report, tm
                 in row[0]
         again = tmp_path / f"{stem}-again.h5"
         res = cli("fly", out / "fly" / f"{stem}.h5", "-s", "dispersed.yaml", "--runs", 2,
-                  "-o", again, "-q")
+                  "--controller", "open-loop", "--controller", "lqr", "--controller",
+                  "lqr-water", "-o", again, "-q")
         assert res.exit_code == 0, res.output
         with h5py.File(again, "r") as h5:
             assert json.loads(h5.attrs["summary"]) == summaries

@@ -1,7 +1,8 @@
 """The report's fly section: the paper's 50 m dive, 90 deg turn and 90 deg intercept, as the
 report's own sweeps solved them, flown in a dispersed world (`supercav fly`'s study,
-docs/fly.md) open loop and with the LQR tracker; and the same maneuvers planned with an
-actuator margin, as a plan meant to be tracked is (docs/fly.md, "Findings").
+docs/fly.md) open loop, with the LQR tracker and with the LQR against the water
+(``lqr-water``); and the same maneuvers planned with an actuator margin, as a plan meant to
+be tracked is (docs/fly.md, "Findings").
 
 Each plan is taken from its sweep's output (the case nearest the paper's value, verified),
 written as a maneuver file of its own (``fly/<sweep>-<case>.h5``); its margin plan is solved
@@ -15,7 +16,7 @@ from pathlib import Path
 
 # the plans of the section: (the paper's role, the value flown: its case nearest this)
 PLANS = (("dives", 50.0), ("turns", 90.0), ("tracking", 90.0))
-CONTROLLERS = ("open-loop", "lqr")
+CONTROLLERS = ("open-loop", "lqr", "lqr-water")
 DEFAULT_SCENARIO = "dispersed.yaml"
 FIGURE_KEYS = ("fan", "miss")  # the fly figures the report shows
 # the actuator margin of a plan meant to be tracked (maneuver-file keys): thrust 30 of 33 kN,
