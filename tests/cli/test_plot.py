@@ -402,7 +402,8 @@ def test_fly_flies_a_case_of_a_sweep_file(report, tmp_path, monkeypatch):
     res = cli("fly", sweep, "--case", 6, "--dry-run")
     assert res.exit_code == 0 and "dive to depth 6 m" in res.output, res.output
     assert list(tmp_path.iterdir()) == []
-    res = cli("fly", sweep, "--case", 6, "-s", "dispersed.yaml", "--runs", 2, "-o", "six.h5",
+    res = cli("fly", sweep, "--case", 6, "-s", "dispersed.yaml", "--runs", 2, "--controller",
+              "open-loop", "--controller", "lqr", "--controller", "lqr-water", "-o", "six.h5",
               "-q")
     assert res.exit_code == 0, res.output
     with h5py.File("six.h5", "r") as h5:
