@@ -146,4 +146,9 @@ class CurrentEstimate:
         j = min(k, len(g) - 1)
         self.s = self.s + g.gains[j] @ (z - g.c[j] @ self.s)
         self.k = k
+        return self.current
+
+    @property
+    def current(self):
+        """The current's estimate, m/s (inertial)."""
         return self.s[CURRENT].copy()

@@ -120,7 +120,6 @@ class WaterTracker(LqrTracker):
         super().__init__(gains, *args)
         self.estimate = current.CurrentEstimate(filter_gains)
         self.deviation = np.zeros(self.nu)  # the actuators' deviation over the last sample
-        self.current = np.zeros(3)  # the newest estimate, m/s (inertial)
 
     def correction(self, k, t, x_hat, y_hat, u_ref, actuators):
         if self.lagged:  # the actuators moved over the last sample: the mean of its two ends
@@ -128,9 +127,9 @@ class WaterTracker(LqrTracker):
             acting, self.deviation = 0.5 * (self.deviation + now), now
         else:  # without lag the correction of dead-time samples ago acted over the last one
             acting = self.deviation
-        self.current = self.estimate.update(k, x_hat, acting)
+        w = self.estimate.update(k, x_hat, acting)
         x = np.array(x_hat, float)
-        x[VEL] -= rotation(y_hat[ATTITUDE]).T @ self.current
+        x[VEL] -= rotation(y_hat[ATTITUDE]).T @ w
         acts_next = self.past[-1] if self.delay else None  # c_k-delay acts over this sample
         c = self.about(k, x, u_ref, actuators)
         if not self.lagged:
@@ -140,7 +139,7 @@ class WaterTracker(LqrTracker):
     def figures(self, t_final):
         """The current's estimate at the last sample, m/s (inertial x, y, z)."""
         return dict(zip(("current_estimate_x", "current_estimate_y", "current_estimate_z"),
-                        map(float, self.current)))
+                        map(float, self.estimate.current)))
 
 
 def tracker_gains(plan, scenario):
@@ -409,7 +408,7 @@ class Study:
                                          self.replanner, self.filter_gains)
             flight = fly(self.plan, truth, world, controller, self.scenario)
             figures = judge(self.plan, truth.model, self.scenario, flight)
-            if isinstance(controller, (ReplanTracker, WaterTracker)):
+            if hasattr(controller, "figures"):  # replan's and lqr-water's own figures
                 figures["extra"].update(controller.figures(self.plan.t_final))
             if isinstance(controller, ReplanTracker):
                 figures["extra"]["replan_log"] = controller.log

@@ -105,14 +105,12 @@ def _write_controller(group, plan, runs, summary):
         write_dataset(group, name, values, unit or runs[0].extra.get("end_unit", "1"),
                       long_name, ("run",))
     group.attrs["end_unit"] = runs[0].extra.get("end_unit", "")
-    if "replans" in runs[0].extra:  # the replan controller: its solves per run
-        for name, unit, long_name in REPLAN_FIGURES:
-            write_dataset(group, name, [r.extra[name] for r in runs], unit, long_name,
-                          ("run",))
-    if "current_estimate_x" in runs[0].extra:  # the lqr-water controller: its filter's end
-        for name, unit, long_name in WATER_FIGURES:
-            write_dataset(group, name, [r.extra[name] for r in runs], unit, long_name,
-                          ("run",))
+    # a controller's own figures per run: replan's solves, lqr-water's filter at the end
+    for table in (REPLAN_FIGURES, WATER_FIGURES):
+        if table[0][0] in runs[0].extra:
+            for name, unit, long_name in table:
+                write_dataset(group, name, [r.extra[name] for r in runs], unit, long_name,
+                              ("run",))
 
 
 REPLAN_FIGURES = (
