@@ -146,6 +146,13 @@ def _compose_and_construct(text, check=None):
         loader.dispose()
 
 
+def parse_stored_yaml(text):
+    """The data of a YAML text supercav wrote itself (the configs stored in a result file),
+    parsed by the configs' own loader (libyaml where present: reading an 18-case sweep's
+    stored configs with PyYAML's pure-Python parser took seconds). Raises yaml.YAMLError."""
+    return _compose_and_construct(text)[1]
+
+
 def shipped_data(name):
     """The parsed data of a shipped config (e.g. for --help); parsed once per process."""
     if name not in _SHIPPED:

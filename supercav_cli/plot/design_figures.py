@@ -13,8 +13,8 @@ Bars (each patch) and lines carry a ``gid``: ``"duration:<which>"``, ``"sensitiv
 """
 
 import numpy as np
-import yaml
 
+from supercav_cli.config.loader import parse_stored_yaml
 from supercav_cli.plot.figures import MANEUVER_FIGURES, new_figure
 
 WHICH = (("baseline", "silver"), ("optimal", "tab:blue"))
@@ -68,7 +68,7 @@ def vehicle_outline(config_yaml):
     vehicle in straight flight, stations aft of the nose (m), radii (m)."""
     from supercav_cli.model import cavity
 
-    cfg = yaml.safe_load(config_yaml)
+    cfg = parse_stored_yaml(config_yaml)
     veh, env = cfg["vehicle"], cfg["environment"]
     length, radius = veh["length"], veh["diameter"] / 2
     d_n, x_n = veh["cavitator"]["diameter"], veh["cavitator"]["from_nose"]

@@ -362,8 +362,10 @@ def _no_contact_margin(case):
     """The clearance the maneuver imposes on h_p (m), or None if it imposes none."""
     import yaml
 
+    from supercav_cli.config.loader import parse_stored_yaml
+
     try:
-        nc = (yaml.safe_load(case.get("maneuver_config") or "") or {}).get("no_contact") or {}
+        nc = (parse_stored_yaml(case.get("maneuver_config") or "") or {}).get("no_contact") or {}
     except (yaml.YAMLError, AttributeError):
         return None
     if not nc.get("enabled") or nc.get("kind", "clearance") != "clearance":

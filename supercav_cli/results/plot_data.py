@@ -29,6 +29,7 @@ import h5py
 import numpy as np
 import yaml
 
+from supercav_cli.config.loader import parse_stored_yaml
 from supercav_cli.errors import ConfigError
 from supercav_cli.families import FAMILIES, parameter_unit
 from supercav_cli.model.states import STATE
@@ -65,8 +66,8 @@ def control_bounds(config_yaml, maneuver_yaml):
     actuators, overridden by the maneuver's."""
     limits = {}
     try:
-        cfg = yaml.safe_load(config_yaml) if config_yaml else {}
-        man = yaml.safe_load(maneuver_yaml) if maneuver_yaml else {}
+        cfg = parse_stored_yaml(config_yaml) if config_yaml else {}
+        man = parse_stored_yaml(maneuver_yaml) if maneuver_yaml else {}
     except yaml.YAMLError:
         return {}, {}, {}
     vehicle = (cfg or {}).get("vehicle") or {}
@@ -123,7 +124,7 @@ def read_maneuver_group(g, config_yaml, name=""):
     family = attrs.get("kind")
     if family not in FAMILIES:
         try:
-            family = (yaml.safe_load(maneuver_yaml) or {}).get("family")
+            family = (parse_stored_yaml(maneuver_yaml) or {}).get("family")
         except yaml.YAMLError:
             family = None
     parameter = attrs.get("parameter", "")
@@ -299,7 +300,7 @@ def _read_fly(h5, path, config_yaml):
     if family == "track":
         from supercav_cli.families.track import target_path
 
-        man = yaml.safe_load(maneuver_yaml) or {}
+        man = parse_stored_yaml(maneuver_yaml) or {}
         from supercav_cli.families.track import TrackSection
 
         section = TrackSection.model_validate(man["track"])

@@ -4,6 +4,7 @@ and the verdicts. Every threshold that makes a qualitative statement checkable i
 import numpy as np
 import yaml
 
+from supercav_cli.config.loader import parse_stored_yaml
 from supercav_cli.families import FAMILIES
 from supercav_cli.plot import figures as F
 
@@ -116,7 +117,7 @@ def saturation_time_fraction(c, level=SATURATED):
 def no_contact_imposed(c):
     """(enabled, description) of the maneuver's no-contact constraint."""
     try:
-        man = yaml.safe_load(c["maneuver_config"]) or {}
+        man = parse_stored_yaml(c["maneuver_config"]) or {}
     except yaml.YAMLError:
         return False, ""
     nc = man.get("no_contact") or {}
@@ -130,7 +131,7 @@ def no_contact_imposed(c):
 def depth_band_note(c):
     """A note naming the depth path constraint of the maneuver, if it has one."""
     try:
-        man = yaml.safe_load(c["maneuver_config"]) or {}
+        man = parse_stored_yaml(c["maneuver_config"]) or {}
     except yaml.YAMLError:
         return ""
     for p in man.get("path") or []:
@@ -143,7 +144,7 @@ def depth_band_note(c):
 def riding_note(cs):
     """Whether h_p sits on the no-contact clearance (the constraint is active)."""
     try:
-        nc = (yaml.safe_load(cs[0]["maneuver_config"]) or {}).get("no_contact") or {}
+        nc = (parse_stored_yaml(cs[0]["maneuver_config"]) or {}).get("no_contact") or {}
     except yaml.YAMLError:
         return ""
     if not nc.get("enabled") or nc.get("kind", "clearance") != "clearance":
