@@ -11,6 +11,7 @@ import sys
 import h5py
 import numpy as np
 import pytest
+import yaml
 from matplotlib.image import imread
 from typer.testing import CliRunner
 
@@ -335,7 +336,7 @@ def test_report_flies_the_nearest_cases_and_tabulates_their_fly_files(report, tm
     import json
 
     from supercav_cli.errors import ConfigError
-    from supercav_cli.plot.report.flying import MARGIN
+    from supercav_cli.plot.report.flying import CLEARANCE, MARGIN
     from supercav_cli.results.sweep import write_case_as_maneuver
 
     d, _, _ = report
@@ -363,6 +364,10 @@ def test_report_flies_the_nearest_cases_and_tabulates_their_fly_files(report, tm
     assert np.max(margin["controls"]["thrust"]) <= limit["max"] * (1 + 1e-6)
     assert thrust_rate(margin) <= limit["rate"] * (1 + 1e-6)
     assert thrust_rate(plan) > limit["rate"]  # the shipped plan ramps faster
+    # and keeps the transom CLEARANCE off the wall where the shipped one keeps 10 mm
+    assert yaml.safe_load(margin["maneuver_config"])["no_contact"]["margin"] == CLEARANCE
+    assert np.max(margin["outputs"]["h_p"]) <= -CLEARANCE + 1e-7
+    assert np.max(plan["outputs"]["h_p"]) > -CLEARANCE
     for stem, label, planned in (("dives-case_001", "dive 6 m", "as shipped"),
                                  ("dives-case_001-margin", "dive 6 m", "with margin"),
                                  ("turns-case_000", "turn 10 deg", "as shipped")):

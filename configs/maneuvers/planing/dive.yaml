@@ -66,7 +66,9 @@ verification: {tol: 1.0e-9, position: 0.05, attitude_deg: 0.2, velocity: 0.05, r
 # flown alone from its planned start, and one whose error is above `tolerance` times the
 # verification tolerances is split (the degree stays 3: min_degree = max_degree).
 mesh: {max_refinements: 5, tolerance: 0.1, min_degree: 3, max_degree: 3, max_intervals: 400}
-# C code of the block derivatives (solve/compiled.py), cached on disk: -O1 makes an iteration
-# of this dive 9.3 ms instead of 10.9 ms (the warm neighbouring re-solve 0.18 s instead of
-# 0.21 s, measured) for ~2x the one-off compile time
-compiled_code: {enabled: true, flags: ["-O1"]}
+# C code of the block derivatives (solve/compiled.py), cached on disk, at -O0 as the shipped
+# dive: this dive's blocks are the shipped dive's, so it reuses that dive's libraries (none to
+# compile once the shipped dive has run). -O1 evaluates an iteration ~15 % faster, but its
+# libraries are its own: 5 more, ~20 s of gcc on a 2-core machine before its first solve
+# (benchmarks/README.md, "Speed (issue 28)"); the plan is bit for bit the same either way.
+compiled_code: {enabled: true, flags: ["-O0"]}

@@ -1,8 +1,8 @@
 """The report's fly section: the paper's 50 m dive, 90 deg turn and 90 deg intercept, as the
 report's own sweeps solved them, flown in a dispersed world (`supercav fly`'s study,
 docs/fly.md) open loop, with the LQR tracker and with the LQR against the water
-(``lqr-water``); and the same maneuvers planned with an actuator margin, as a plan meant to
-be tracked is (docs/fly.md, "Findings").
+(``lqr-water``); and the same maneuvers planned with an actuator margin and 20 mm off the
+cavity wall, as a plan meant to be tracked is (docs/fly.md, "Findings").
 
 Each plan is taken from its sweep's output (the case nearest the paper's value, verified),
 written as a maneuver file of its own (``fly/<sweep>-<case>.h5``); its margin plan is solved
@@ -26,6 +26,10 @@ MARGIN = {"actuators.thrust": {"min": 0.0, "max": 30000.0, "rate": 16000.0},
           "actuators.cavitator": {"min_deg": -8.0, "max_deg": 8.0, "rate_deg": 16.0},
           "actuators.elevator": _FIN_MARGIN, "actuators.rudder_2": _FIN_MARGIN,
           "actuators.rudder_4": _FIN_MARGIN}
+# and the transom 20 mm off the wall (no_contact.margin, m) instead of the shipped maneuvers'
+# 10 mm, which the trackers eat in dispersed worlds: with it lqr-water meets the 90 deg turn
+# in 198 of 200 dispersed runs against 187 (docs/fly.md, "Findings")
+CLEARANCE = 0.02
 
 
 @dataclass
@@ -51,11 +55,12 @@ def chosen_case(d, value):
 
 def margin_plan(sweep, sweep_path, value, path, command_line, seed=None):
     """Solve the maneuver of ``sweep`` at ``value`` with the actuator margin (MARGIN on top of
-    the sweep's own settings) into the maneuver file ``path``; the ManeuverRun (written
-    only when it converged and flies). ``seed``: (sweep output, case name) of the plan at
-    ``value`` without the margin, the start of the solve (one continuation step in the
-    limits instead of the family's continuation from its first guess: measured on the 90 deg
-    intercept, 5 s against 325 s, whose first step from the first guess stalled)."""
+    the sweep's own settings, a clearance constraint raised to CLEARANCE) into the maneuver
+    file ``path``; the ManeuverRun (written only when it converged and flies). ``seed``:
+    (sweep output, case name) of the plan at ``value`` without the margin, the start of the
+    solve (one continuation step in the limits instead of the family's continuation from its
+    first guess: measured on the 90 deg intercept, 5 s against 325 s, whose first step from
+    the first guess stalled)."""
     from supercav_cli import api
     from supercav_cli.results.maneuver import write_maneuver
     from supercav_cli.results.sweep import read_solution
@@ -65,6 +70,9 @@ def margin_plan(sweep, sweep_path, value, path, command_line, seed=None):
     for key, limits in MARGIN.items():
         if key.split(".")[1] in cfg.control_names():
             mcfg = api.with_value(mcfg, key, limits, "the report's margin plan")
+    nc = mcfg.no_contact
+    if nc.enabled and nc.kind == "clearance" and nc.margin < CLEARANCE:
+        mcfg = api.with_value(mcfg, "no_contact.margin", CLEARANCE, "the report's margin plan")
     mcfg = api.with_value(mcfg, sweep.swept().key, value, source)
     start = read_solution(*seed, model) if seed is not None else None
     runs = api.run_family(cfg, model, mcfg, source, [mcfg.section_value()],

@@ -11,6 +11,7 @@ from supercav_cli.results.plot_data import read_result
 from supercav_cli.plot.render import save_figures
 from supercav_cli.plot.report.claims import (AGREES, COMPARISON, DIFFERS, NOT_RUN, _case_summary,
                                              _sorted, alpha_ratio, max_h_p_mm, role_title)
+from supercav_cli.plot.report.flying import CLEARANCE
 
 # ------------------------------------------------------------------------ figures
 
@@ -250,7 +251,8 @@ def _fly_section(flown, scenario):
          f"plan rides its actuators' limits, which leaves a tracker no authority; each "
          f"maneuver is therefore also planned *with margin* (thrust 30 of 33 kN, every rate "
          f"at 80 %, cavitator and fins within +-8 of +-10 deg; plot/report/flying.py MARGIN) "
-         f"and flown the same way. Success: the family's end condition on the flight in the "
+         f"with the transom at least {CLEARANCE * 1000:g} mm off the cavity wall (the shipped "
+         f"maneuvers keep 10 mm, which the trackers eat; CLEARANCE) and flown the same way. Success: the family's end condition on the flight in the "
          f"truth model (95 % interval: Wilson's). Clearance: the smallest transom clearance "
          f"with the truth model's cavity (< 0: in the wall). Saturated: the longest time a "
          f"run's commands spent beyond an actuator's limits.", "",
