@@ -820,6 +820,9 @@ def report(
     fly_margin: bool = typer.Option(True, "--fly-margin/--no-fly-margin", help="Also plan "
                                     "each flown maneuver with an actuator margin (as a plan "
                                     "meant to be tracked is) and fly it the same way."),
+    figures: bool = typer.Option(True, "--figures/--no-figures", help="Draw the figures "
+                                 "(figures/*.png) and show them in report.md; --no-figures: "
+                                 "the tables and the claims' verdicts only (a tenth faster)."),
     quiet: bool = QuietOpt,
     dry_run: bool = Flag("--dry-run", help="Check every sweep and the folder, list the sweeps "
                          "and their cases, and exit (nothing solved or written)."),
@@ -860,7 +863,7 @@ def report(
         result = run_report(output, workers=workers, sweeps_dir=sweeps, resume=resume,
                             overwrite=overwrite, command_line=command_line(),
                             progress=progress, physics=physics, fly_runs=fly_runs,
-                            fly_scenario=fly_scenario, fly_margin=fly_margin)
+                            fly_scenario=fly_scenario, fly_margin=fly_margin, draw=figures)
         if not quiet:
             for claim in result["claims"]:
                 typer.echo(f"  [{claim['verdict']:<8}] {claim['claim']}")

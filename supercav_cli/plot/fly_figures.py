@@ -12,6 +12,8 @@ Lines carry a ``gid``: ``"<controller>:run:<k>"``, ``"plan"``, ``"target"``,
 ``"<controller>:ecdf"``, ``"limit"``, ``"bound:<control>:min|max"``.
 """
 
+import warnings
+
 import numpy as np
 
 from supercav_cli.model.states import shown_name
@@ -87,6 +89,15 @@ def figure_miss(data):
     return fig
 
 
+def _band(u):
+    """Per time (column): the smallest, the largest and the median value over the runs (rows),
+    NaN where every run has already ended (runs are NaN after their end), without NumPy's
+    warning for those all-NaN columns."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmin(u, axis=0), np.nanmax(u, axis=0), np.nanmedian(u, axis=0)
+
+
 def figure_controls(data):
     ctrls = data["controllers"]
     first = next(iter(ctrls.values()))
@@ -100,9 +111,10 @@ def figure_controls(data):
         scale, unit = _control_scale(control)
         for color, (name, c) in zip(CONTROLLER_COLORS, ctrls.items()):
             u = np.asarray(c["commanded"][control], float) * scale
-            ax.fill_between(t, np.nanmin(u, axis=0), np.nanmax(u, axis=0), color=color,
-                            alpha=0.25, lw=0, label=f"{name}: all runs")
-            ax.plot(t, np.nanmedian(u, axis=0), color=color, lw=1.0,
+            lo, hi, median = _band(u)
+            ax.fill_between(t, lo, hi, color=color, alpha=0.25, lw=0,
+                            label=f"{name}: all runs")
+            ax.plot(t, median, color=color, lw=1.0,
                     gid=f"{name}:median:{control}", label=f"{name}: median")
         if control in data["bounds"]:
             lo, hi = data["bounds"][control]

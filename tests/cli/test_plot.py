@@ -445,6 +445,26 @@ def test_report_refuses_to_overwrite_and_resumes(report):
     assert res.exit_code == 2 and "supercav: error:" in res.output
 
 
+def test_report_without_figures_has_the_same_claims_and_no_image(report, tmp_path):
+    import shutil
+
+    d, sweeps, _ = report
+    out = tmp_path / "out"
+    shutil.copytree(d / "out", out, ignore=shutil.ignore_patterns("figures", "fly"))
+    res = cli("report", "-o", out, "--sweeps", sweeps, "--resume", "--fly-runs", 0,
+              "--no-figures")
+    assert res.exit_code == 0, res.output
+    assert "drawing" not in res.output and not (out / "figures").exists()
+    text = (out / "report.md").read_text()
+    assert "![" not in text and "figures/" not in text
+
+    def claim_rows(md):
+        return [ln for ln in md.splitlines() if re.match(r"\| \d+ \| Fig", ln)]
+
+    assert claim_rows(text) == claim_rows((d / "out" / "report.md").read_text())
+    assert len(claim_rows(text)) >= 5
+
+
 def test_claims_are_computed_not_written(report):
     d, _, _ = report
     out = d / "out"

@@ -2,8 +2,9 @@
 regenerated only by scripts/pin_results.py), every case checked from its file, and the
 paper's qualitative claims (Fig. 8, 11, 17) asserted on the same data.
 
-One `supercav report --workers 1` run of the shipped sweeps feeds every test here (the
-suite's longest fixture), its fly section on a budget of FLY_RUNS runs per plan.
+One `supercav report --workers 1 --no-figures` run of the shipped sweeps feeds every test
+here (the suite's longest fixture; tests/cli/test_plot.py checks the report's figures), its
+fly section on a budget of FLY_RUNS runs per plan.
 """
 
 import json
@@ -36,8 +37,9 @@ FLY_RUNS = 4  # the report's fly section, on a budget (the shipped default: 20)
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("pinned") / "report"
     res = CliRunner().invoke(app, ["report", "-o", str(out), "--workers", "1", "-q",
-                                   "--fly-runs", str(FLY_RUNS)])
+                                   "--fly-runs", str(FLY_RUNS), "--no-figures"])
     assert res.exit_code == 0, res.output
+    assert not (out / "figures").exists()
     return out, {stem: read_result(out / f"{stem}.h5") for stem in SWEEPS}
 
 

@@ -87,8 +87,8 @@ def fly_plans(fam, sweeps, outdir, figdir, runs, sc, scenario_name, workers=1, s
               command_line="", say=None, margin=True):
     """[FlownPlan] of the section's plans whose sweeps ran (``fam``: {role: sweep dict},
     ``sweeps``: the report's [(stem, path, SweepFile, role)]), flown in the Scenario ``sc``
-    (its file ``scenario_name``); ``margin``: each also planned with MARGIN; ``runs`` 0:
-    none."""
+    (its file ``scenario_name``), their figures drawn into ``figdir`` (None: no figures);
+    ``margin``: each also planned with MARGIN; ``runs`` 0: none."""
     say = say or (lambda m: None)
     if runs <= 0:
         return []
@@ -133,7 +133,8 @@ def fly_plans(fam, sweeps, outdir, figdir, runs, sc, scenario_name, workers=1, s
 
 def _fly_one(plan_file, label, planned, stem, case, sc, scenario_yaml, runs, seed, workers,
              figdir, command_line):
-    """Fly one plan file's study, write its fly file and figures: its FlownPlan."""
+    """Fly one plan file's study, write its fly file and its figures into ``figdir`` (none
+    when it is None): its FlownPlan."""
     import time
 
     from supercav_cli.fly.errors import ERROR_NAMES
@@ -150,7 +151,9 @@ def _fly_one(plan_file, label, planned, stem, case, sc, scenario_yaml, runs, see
     fly_file.write_study(fly_path, plan_file, plan, scenario_yaml, seed, flown, summaries,
                          command_line, True, stored_gains(plan, sc, CONTROLLERS),
                          ERROR_NAMES)
-    paths, _ = plot_file(fly_path, figdir, overwrite=True)
-    names = [p.name for p in paths if any(p.stem.endswith(k) for k in FIGURE_KEYS)]
+    names = []
+    if figdir is not None:
+        paths, _ = plot_file(fly_path, figdir, overwrite=True)
+        names = [p.name for p in paths if any(p.stem.endswith(k) for k in FIGURE_KEYS)]
     return FlownPlan(label, planned, stem, case["name"], float(case["value"]), plan_file,
                      fly_path, plan.t_final, summaries, wall, names)

@@ -131,11 +131,12 @@ def _run_one_sweep(stem, path, out, options, say, pool=None):
     return wall
 
 
-def _run_on_shared_pool(todo, options, figdir, say):
+def _run_on_shared_pool(todo, options, figdir, say, draw=True):
     """All sweeps' chains on one pool, so that a worker never idles while another sweep's
     long chain runs (measured: 51 s of sweeps one after the other, see wall_times.json).
     Each sweep is merged by its own thread (the work is in the worker processes) and its
-    figures are drawn on the pool while the other sweeps still run (~3 s each). Returns
+    figures are drawn on the pool while the other sweeps still run (~3 s each; none without
+    ``draw``). Returns
     ({stem: wall time}, the longest families first; {stem: future of its figure names})."""
     from concurrent.futures import ThreadPoolExecutor
 
@@ -143,7 +144,8 @@ def _run_on_shared_pool(todo, options, figdir, say):
 
     def run_then_draw(stem, path, out):
         wall = _run_one_sweep(stem, path, out, options, say, pool)
-        drawn[stem] = pool.submit(draw_family, str(out), str(figdir), stem)
+        if draw:
+            drawn[stem] = pool.submit(draw_family, str(out), str(figdir), stem)
         return wall
 
     runs, drawn = {}, {}
@@ -180,9 +182,9 @@ def _record_wall_times(timings_path, todo, runs, workers, resume):
 
 # ------------------------------------------------------------------------ reading and drawing
 
-def _read_and_draw(sweeps, outdir, figdir, runs, drawn, say):
+def _read_and_draw(sweeps, outdir, figdir, runs, drawn, say, draw=True):
     """Each sweep's output read back, and its figures: those a worker drew, those still up
-    to date (a reused sweep), the others drawn now. Returns (data {stem: sweep dict}, fam
+    to date (a reused sweep), the others drawn now (none without ``draw``). Returns (data {stem: sweep dict}, fam
     {role: the first sweep of each of the paper's roles}, figures {stem: file names})."""
     data, fam, figures = {}, {}, {}
     for stem, _, _, role in sweeps:
@@ -190,6 +192,9 @@ def _read_and_draw(sweeps, outdir, figdir, runs, drawn, say):
         data[stem] = d
         if role != "physics":  # the paper's claims are about the paper's families
             fam.setdefault(role, d)
+        if not draw:
+            figures[stem] = []
+            continue
         if stem in drawn:  # drawn by a worker process while other sweeps were running
             figures[stem] = drawn[stem].result()
             continue
@@ -217,8 +222,9 @@ def _comparison_figure(fam, figdir, figures):
 
 def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False,
                command_line="", progress=None, physics=True, fly_runs=0,
-               fly_scenario=DEFAULT_SCENARIO, fly_margin=True):
-    """Run the sweeps into ``outdir``, write the figures and report.md; ``fly_runs`` > 0:
+               fly_scenario=DEFAULT_SCENARIO, fly_margin=True, draw=True):
+    """Run the sweeps into ``outdir``, write the figures (only with ``draw``: without, the
+    report's tables and claims alone) and report.md; ``fly_runs`` > 0:
     the dive, turn and intercept also flown that many times in ``fly_scenario``, and with
     ``fly_margin`` also planned with an actuator margin and flown (plot/report/flying.py).
     Returns a dict (report path, claims, wall time, converged, the flown plans)."""
@@ -233,27 +239,30 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
         scenario, _ = load_scenario(fly_scenario)
     make_dir(outdir)
     figdir = outdir / "figures"
-    make_dir(figdir)
+    if draw:
+        make_dir(figdir)
 
     runs, todo = _sweeps_to_run(sweeps, outdir, workers, resume, say)
     options = SweepOptions(workers, resume, overwrite and not resume, command_line)
     drawn = {}  # stem -> future of its figure names (shared pool only)
     if workers > 1 and len(todo) > 1:
-        walls, drawn = _run_on_shared_pool(todo, options, figdir, say)
+        walls, drawn = _run_on_shared_pool(todo, options, figdir, say, draw)
         runs.update(walls)
     else:
         for stem, path, out in todo:
             runs[stem] = _run_one_sweep(stem, path, out, options, say)
     timings = _record_wall_times(outdir / WALL_TIMES, todo, runs, workers, resume)
 
-    data, fam, figures = _read_and_draw(sweeps, outdir, figdir, runs, drawn, say)
-    _comparison_figure(fam, figdir, figures)
+    data, fam, figures = _read_and_draw(sweeps, outdir, figdir, runs, drawn, say, draw)
+    if draw:
+        _comparison_figure(fam, figdir, figures)
     trims = {}
     if "dives" in fam:
         trims["dives"] = trim_controls(fam["dives"]["config"])
     claims = check_claims(fam, trims)
-    flown = fly_plans(fam, sweeps, outdir, figdir, fly_runs, scenario, Path(fly_scenario).name,
-                      workers, command_line=command_line, say=say, margin=fly_margin)
+    flown = fly_plans(fam, sweeps, outdir, figdir if draw else None, fly_runs, scenario,
+                      Path(fly_scenario).name, workers, command_line=command_line, say=say,
+                      margin=fly_margin)
     wall = time.perf_counter() - start
     text = render_markdown(sweeps, data, fam, runs, figures, claims, wall, command_line,
                            timings, flown, Path(fly_scenario).name)
