@@ -27,7 +27,9 @@ velocity over ground:
 
 The gains L_k of this time-varying filter depend on the plan, the scenario's noises and the
 controller's rate only, so they are computed once per plan, forward (as the LQR's are
-backward): L_k = P C' (C P C' + R)^-1, P <- (I - L C) P, P <- F P F' + Q.
+backward): L_k = P C' (C P C' + R)^-1, P <- (I - L C) P, P <- F P F' + Q h_k, with Q the
+process noise per second and h_k the sample's own length (the last sample of a plan is
+shorter than the controller's period).
 """
 
 from dataclasses import dataclass
@@ -79,10 +81,11 @@ def transition(a, b, h):
     return f, g
 
 
-def noise_variances(settings, sensors, initial_errors, random_walk, h):
-    """(P_0, Q per sample, R) of the filter from the scenario: the initial errors (3 sigma)
+def noise_variances(settings, sensors, initial_errors, random_walk):
+    """(P_0, Q per second, R) of the filter from the scenario: the initial errors (3 sigma)
     and the current's prior, the model's errors as white accelerations and the current's
-    random walk, the sensors' noise (with NOISE_FLOOR)."""
+    random walk (a variance growing as the time: Q h over a sample of length h), the
+    sensors' noise (with NOISE_FLOOR)."""
     p0 = np.zeros(N_FILTER)
     p0[VEL], p0[RATE] = initial_errors.velocity / 3, initial_errors.rate / 3
     p0[POS], p0[ATT] = initial_errors.position / 3, np.radians(initial_errors.attitude_deg) / 3
@@ -90,9 +93,9 @@ def noise_variances(settings, sensors, initial_errors, random_walk, h):
     p0[CURRENT] = (settings.current, settings.current, settings.vertical)
     p0[BIAS] = settings.acceleration_bias
     q = np.full(N_FILTER, 1e-12)
-    q[VEL] = settings.acceleration**2 * h
-    q[RATE] = settings.angular_acceleration**2 * h
-    q[CURRENT] = max(random_walk**2 * h, 1e-12)
+    q[VEL] = settings.acceleration**2
+    q[RATE] = settings.angular_acceleration**2
+    q[CURRENT] = max(random_walk**2, 1e-12)
     q[BIAS] = 1e-12
     n = sensors.noise
     r = np.empty(N_ERROR)
@@ -106,7 +109,8 @@ def noise_variances(settings, sensors, initial_errors, random_walk, h):
 def filter_gains(a, b, attitudes, steps, p0, q, r):
     """The time-varying filter along a plan: ``a``, ``b`` (N, 12, 12), (N, 12, nu) the
     continuous error dynamics at the samples (fly/lqr.Gains.a, .b), ``attitudes`` (N, 4) the
-    plan's quaternions there, ``steps`` (N,) the sample lengths."""
+    plan's quaternions there, ``steps`` (N,) the sample lengths; ``p0``, ``q``, ``r`` from
+    noise_variances (``q`` per second)."""
     n = len(a)
     fs, gs, cs = [], [], []
     for k in range(n):
@@ -124,7 +128,7 @@ def filter_gains(a, b, attitudes, steps, p0, q, r):
         m = eye - gains[k] @ c
         p = m @ p @ m.T + gains[k] @ r @ gains[k].T  # Joseph form: stays positive
         sigma[k] = np.sqrt(np.diag(p)[CURRENT])
-        p = fs[k] @ p @ fs[k].T + q
+        p = fs[k] @ p @ fs[k].T + q * steps[k]
         p = 0.5 * (p + p.T)
     return FilterGains(np.array(fs), np.array(gs), np.array(cs), gains, sigma)
 

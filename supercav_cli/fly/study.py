@@ -170,8 +170,7 @@ def current_filter_gains(plan, scenario, gains):
     attitudes = np.array([plan.reference(t)[0][ATTITUDE] for t in times])
     p0, q, r = current.noise_variances(scenario.current_filter, scenario.sensors,
                                        scenario.initial_errors,
-                                       scenario.current.random_walk,
-                                       1.0 / scenario.sensors.rate_hz)
+                                       scenario.current.random_walk)
     return current.filter_gains(gains.a, gains.b, attitudes, steps, p0, q, r)
 
 

@@ -234,8 +234,7 @@ def test_the_filter_finds_a_constant_current_beside_a_body_acceleration_bias():
         q_list.append(q_k)
         r_list.append(r_k)
     sc = Scenario()
-    p0, q, r = current.noise_variances(sc.current_filter, sc.sensors, sc.initial_errors,
-                                       0.0, h)
+    p0, q, r = current.noise_variances(sc.current_filter, sc.sensors, sc.initial_errors, 0.0)
     gains = current.filter_gains(np.array(a_list), np.tile(b_in, (steps, 1, 1)),
                                  np.array(q_list), np.full(steps, h), p0, q, r)
     estimate = current.CurrentEstimate(gains)
@@ -254,6 +253,22 @@ def test_the_filter_finds_a_constant_current_beside_a_body_acceleration_bias():
     assert np.allclose(w_hat, w_true, atol=1e-3), w_hat
     prior = np.sqrt(np.diag(p0)[current.CURRENT])
     assert np.all(gains.sigma[-1] < 0.1 * prior)
+
+
+def test_the_filter_s_current_variance_grows_with_each_sample_s_own_length():
+    """Without information from the sensors (R huge), the current's variance is its prior
+    plus the random walk's rate times the time elapsed: over samples of 10, 2.5 and 10 ms
+    (a plan's last sample is shorter than the controller's period) it grows by q h_k each."""
+    n, nu, rw = errors.N_ERROR, 2, 0.05  # m/s per sqrt(s)
+    sc = Scenario()
+    p0, q, _ = current.noise_variances(sc.current_filter, sc.sensors, sc.initial_errors, rw)
+    steps = np.array([0.01, 0.0025, 0.01, 0.01])
+    gains = current.filter_gains(np.zeros((4, n, n)), np.zeros((4, n, nu)),
+                                 np.tile([1.0, 0.0, 0.0, 0.0], (4, 1)), steps, p0,
+                                 q, 1e16 * np.eye(n))
+    prior = np.diag(p0)[current.CURRENT]
+    elapsed = np.concatenate([[0.0], np.cumsum(steps[:-1])])
+    np.testing.assert_allclose(gains.sigma**2, prior + rw**2 * elapsed[:, None], rtol=1e-9)
 
 
 # ----------------------------------------------------------------------------- worlds

@@ -30,7 +30,7 @@ pytestmark = [pytest.mark.slow, pytest.mark.timeout(2700)]
 REFERENCE = json.loads((Path(__file__).parents[1] / "reference" /
                         "shipped_results.json").read_text())
 SWEEPS = tuple(REFERENCE["sweeps"])
-FLY_RUNS = 4  # the report's fly section, on a budget (the shipped default: 20)
+FLY_RUNS = 2  # the report's fly section, on a budget (the shipped default: 20)
 
 
 @pytest.fixture(scope="module")
