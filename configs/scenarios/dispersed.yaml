@@ -17,7 +17,8 @@ current:
   vertical: {normal: 0.0, three_sigma: 0.05, truncate: 3.0}           # m/s
   random_walk: 0.02                     # m/s per sqrt(s), each axis
 initial_errors: {position: 0.1, attitude_deg: 0.1, velocity: 0.1, rate: 0.01}   # 3 sigma
-actuators: {time_constant: 0.01, dead_time: 0.005, saturation: true}   # s; servo-like
+# s; servo-like. lead: the plan's controls commanded ahead of the lag (u + time_constant u')
+actuators: {time_constant: 0.01, dead_time: 0.005, saturation: true, lead: true}
 sensors:
   rate_hz: 100.0
   noise: {position: 0.02, attitude_deg: 0.02, velocity: 0.02, rate: 0.002}   # 1 sigma

@@ -120,6 +120,13 @@ class Actuators(Strict):
     dead_time: Range(0, 1, lo_open=False, unit="s",
                      doc="rounded up to controller samples") = 0.0
     saturation: bool = True  # position limits (and rate limits, with a lag)
+    # lead: the feedforward commands the plan's controls ahead of the lag, u + time_constant
+    # u' (the lag's inverse: the plan's controls are known ahead), so that a lagged actuator
+    # takes the plan's positions, as the trackers' model of the lag assumes (fly/lqr.py);
+    # false: it commands the plan's controls, which the actuator then follows late.
+    # Measured in dispersed.yaml, 100 runs of the 90 deg margin turn: the LQR meets 91
+    # instead of 76, lqr-water's worst heading error 0.15 instead of 0.99 deg (docs/fly.md)
+    lead: bool = True
 
 
 class SensorErrors(Strict):

@@ -16,7 +16,10 @@ feedforward, played exactly as `verify` plays it) plus the controller's correcti
 at the controller's samples from the measured state and held (zero-order hold), delayed by
 the actuators' dead time. The actuators follow the command through a first-order lag, with
 the model config's position and rate limits as hard saturation (without a lag only the
-position limits).
+position limits). With the scenario's ``actuators.lead`` the feedforward leads the lag: on
+a piece where the plan's control u ramps at the rate u', the command is u + tau u', whose
+lagged response from u(0) is u itself (a' = (u + tau u' - a) / tau gives (a - u)' =
+-(a - u) / tau).
 
 The flight is integrated by CVODES piece by piece between breakpoints (every plan point,
 every control knot, every sample), so that the controls are smooth inside each piece.
@@ -310,6 +313,7 @@ def fly(plan, truth, world, controller, scenario):
     h, samples, times = plan_at.h, plan_at.samples, plan_at.times
     n_samples = len(samples)
     delay = int(np.ceil(scenario.actuators.dead_time * sens.rate_hz - 1e-9))
+    lead = scenario.actuators.time_constant if truth.lag and scenario.actuators.lead else 0.0
     ny, nu = truth.ny, truth.nu
     rng = np.random.default_rng(world.rng.integers(2**63))  # this flight's noise
     current = np.array(world.current, float)
@@ -349,6 +353,9 @@ def fly(plan, truth, world, controller, scenario):
                 corrections[k] = np.nan
         du = corrections[k - delay] if k - delay >= 0 else np.zeros(nu)
         ua, ub = plan_at.start[i] + du, plan_at.end[i] + du
+        if lead and b > a:  # the plan's controls ramp linearly over the piece
+            ahead = lead * (plan_at.end[i] - plan_at.start[i]) / (b - a)
+            ua, ub = ua + ahead, ub + ahead
         states[i], relative[i] = _ground(z, current, ny), z[:ny]
         commanded[i] = ua
         applied[i] = z[truth.actuators] if truth.lag else truth.saturate(ua)

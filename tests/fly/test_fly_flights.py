@@ -64,6 +64,23 @@ def test_nominal_world_reproduces_the_plans_flight_check(plan_file, plan):
     assert r["open-loop"].saturation_time == 0.0  # the plan keeps its limits
 
 
+def test_the_lead_makes_a_lagged_actuator_take_the_plan_s_positions(plan):
+    """Hand derivation (fly/flight.py): a first-order lag driven by u + tau u' from u(0)
+    follows u exactly, so with the lead the open-loop flight in a world with a 20 ms lag is
+    the flight without one; without the lead the actuators run late by about tau u'."""
+    t = plan.trajectory.control_time * plan.t_final
+    u = plan.trajectory.controls
+    late = 0.02 * np.max(np.abs(np.diff(u, axis=0)) / np.diff(t)[:, None], axis=0)
+    still = Study(plan, scenario(), ["open-loop"]).run(0, 0)["open-loop"]
+    runs = {lead: Study(plan, scenario(actuators={"time_constant": 0.02, "lead": lead}),
+                        ["open-loop"]).run(0, 0)["open-loop"] for lead in (True, False)}
+    lagging = np.max(np.abs(runs[False].applied - still.applied), axis=0)
+    assert np.all(lagging[late > 0] > 0.5 * late[late > 0])  # the plain command runs late
+    np.testing.assert_allclose(runs[True].applied, still.applied, rtol=0, atol=1e-6 * late.max())
+    assert np.max(np.abs(runs[True].states - still.states)) < 1e-5
+    assert np.max(np.abs(runs[False].states - still.states)) > 1e-3
+
+
 @pytest.mark.parametrize("current", [{"vertical": 0.2}, {"speed": 0.3, "direction_deg": 30.0}])
 def test_a_steady_current_moves_the_open_loop_flight_by_w_times_t(plan, current):
     """Hand derivation (fly/flight.py): relative to the water the flight is the still-water
