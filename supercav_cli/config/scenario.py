@@ -79,10 +79,13 @@ class Physics(Strict):
     """Truth-model physics the plan may not have used. ``sigma``: ``as_plan``, or
     ``ambient``: sigma from depth and speed with a fixed cavity pressure (the trim at the
     configured sigma; environment.cavitation's depth, pressures and band) for a plan made with
-    sigma fixed. ``gas``: see below. (The delayed cavity as truth is not offered: its flight is a
-    delay-differential one, which fly does not integrate.)"""
+    sigma fixed. ``cavity``, ``gas``: see below."""
 
     sigma: Literal["as_plan", "ambient"] = "as_plan"
+    # the cavity: as_plan (a plan made with the delayed cavity flies in it, the others in the
+    # quasi-steady one), or delayed (Logvinovich's delayed cavity whatever the plan used: a
+    # delay-differential flight by RK4 in 0.5 ms steps, fly/delayed.py)
+    cavity: Literal["as_plan", "delayed"] = "as_plan"
     # the ventilated cavity's gas: as_plan (sigma follows the gas flow at once) or inventory
     # (sigma a state of the gas balance, model/gas.py: the gas takes time to fill the cavity);
     # inventory needs a plan with a ventilated cavity

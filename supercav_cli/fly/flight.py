@@ -157,7 +157,10 @@ class Flight:
 
 
 class TruthFlight:
-    """A truth model and its integrator, built once per world's parameters."""
+    """A truth model and its integrator, built once per world's parameters (the quasi-steady
+    cavity; the delayed one: fly/delayed.DelayedTruth, the same interface)."""
+
+    memory = False
 
     def __init__(self, model, scenario, eta_index, gas=None):
         """``gas``: a model/gas.GasInventory of ``model``: sigma (and the gas blown, with a
@@ -231,6 +234,9 @@ class TruthFlight:
     def saturate(self, u):
         """The actuator position of a command without a lag."""
         return np.clip(u, self.lower, self.upper) if self.saturation else np.asarray(u, float)
+
+    def begin(self, z0, u0):
+        """A flight starts (nothing to remember without the delayed cavity)."""
 
     def step(self, z0, ua, ub, dt, current, eta):
         p = np.concatenate([ua, ub, [dt], current, [eta]])
@@ -323,6 +329,7 @@ def fly(plan, truth, world, controller, scenario):
     u_start = plan_at.start[0]
     if truth.lag:
         z = np.concatenate([z, u_start])
+    truth.begin(z, u_start)
     if truth.gas is not None:  # the cavity's gas in balance with the trim's flow at the start
         z = np.concatenate([z, truth.gas.start(z[:ny], u_start)])
     sigma = np.full(len(times), np.nan)

@@ -312,9 +312,9 @@ def _durations(time):
     return np.append(np.diff(time), 0.0)
 
 
-def judge(plan, truth_model, scenario, flight):
-    """The figures of one flight in the truth model (the module docstring)."""
-    m = truth_model
+def judge(plan, truth, scenario, flight):
+    """The figures of one flight in the ``truth`` flight's model (the module docstring)."""
+    m = truth.model
     tol = Tolerances(position=scenario.success.position,
                      attitude_deg=scenario.success.attitude_deg)
     if plan.family.end_at_any_time:  # the best moment of the flight (overrun included)
@@ -334,7 +334,9 @@ def judge(plan, truth_model, scenario, flight):
     # cavity moves with it (velocities only matter here, the current is uniform)
     n = len(flight.time)
     applied = flight.applied
-    if flight.sigma is not None and np.all(np.isfinite(flight.sigma)):  # a gas-inventory world
+    if truth.memory:  # the delayed cavity: the loads read the flight's own past
+        res = truth.breakdown(flight.time)
+    elif flight.sigma is not None and np.all(np.isfinite(flight.sigma)):  # a gas-inventory world
         res = m.breakdown_at_sigma().map(n)(y=flight.relative.T, u=applied.T,
                                             sigma_in=flight.sigma)
     else:
@@ -372,6 +374,16 @@ class Study:
         self.cavitation = ambient_cavitation(plan.cfg) \
             if scenario.physics.sigma == "ambient" else None
         self.gas = scenario.physics.gas == "inventory"
+        # the delayed cavity in the truth model: the plan's own, or the scenario's choice
+        self.delayed = scenario.physics.cavity == "delayed" or \
+            plan.cfg.environment.cavitation.memory == "delayed"
+        if self.gas and self.delayed:
+            from supercav_cli.errors import ConfigError
+
+            raise ConfigError("scenario physics.gas: inventory with the delayed cavity is not "
+                              "offered (allowed: gas: inventory with a quasi-steady plan and "
+                              "physics.cavity: as_plan, or the delayed cavity with gas: "
+                              "as_plan)")
         if self.gas and not plan.cfg.environment.cavitation.ventilated:
             from supercav_cli.errors import ConfigError
 
@@ -386,8 +398,19 @@ class Study:
         if key not in self._truth:
             if len(self._truth) > 4:  # dispersed worlds rarely repeat: keep few
                 self._truth.clear()
-            model = VehicleModel(truth_params(self.plan.model.params, world_parameters,
-                                              self.cavitation))
+            params = truth_params(self.plan.model.params, world_parameters, self.cavitation)
+            if self.delayed:
+                from dataclasses import replace
+
+                from supercav_cli.fly.delayed import DelayedTruth
+
+                params = replace(params, environment=replace(params.environment,
+                                                             memory="delayed"))
+                model = VehicleModel(params)
+                self._truth[key] = DelayedTruth(model, self.scenario,
+                                                model.control_index("thrust"))
+                return self._truth[key]
+            model = VehicleModel(params)
             gas = None
             if self.gas:
                 from supercav_cli.model.gas import GasInventory
@@ -406,7 +429,7 @@ class Study:
             controller = make_controller(name, self.plan, self.gains, self.scenario,
                                          self.replanner, self.filter_gains)
             flight = fly(self.plan, truth, world, controller, self.scenario)
-            figures = judge(self.plan, truth.model, self.scenario, flight)
+            figures = judge(self.plan, truth, self.scenario, flight)
             if hasattr(controller, "figures"):  # replan's and lqr-water's own figures
                 figures["extra"].update(controller.figures(self.plan.t_final))
             if isinstance(controller, ReplanTracker):

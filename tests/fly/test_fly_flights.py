@@ -81,6 +81,51 @@ def test_the_lead_makes_a_lagged_actuator_take_the_plan_s_positions(plan):
     assert np.max(np.abs(runs[False].states - still.states)) > 1e-3
 
 
+def _delayed(**sections):
+    base = scenario(**sections).model_dump()
+    base["physics"]["cavity"] = "delayed"
+    return Scenario.model_validate(base)
+
+
+def test_the_delayed_truth_flight_is_verify_s_delayed_flight(plan):
+    """Two integrations of the same delay-differential flight: the fly loop's, stepped piece
+    by piece (fly/delayed.py), and verify's flight of a stored plan (solve/flight_memory.py),
+    both with the quasi-steady plan's controls as stored in the delayed cavity of its vehicle.
+    The delayed cavity moves the flight by centimetres, the two agree to 1e-6 m."""
+    from dataclasses import replace
+
+    from supercav_cli.model.vehicle import VehicleModel
+    from supercav_cli.solve.flight_memory import MemorySimulator
+
+    params = plan.model.params
+    model = VehicleModel(replace(params, environment=replace(params.environment,
+                                                             memory="delayed")))
+    mem, traj = model.memory, plan.trajectory
+    reference = MemorySimulator(mem.dynamics, mem.delays, mem.quantities,
+                                traj.controls_at([0.0])[0]).fly(traj)
+    run = Study(plan, _delayed(), ["open-loop"]).run(0, 0)["open-loop"]
+    nodes = np.isin(np.round(traj.time, 12), np.round(traj.nodes * plan.t_final, 12))
+    flown = at_nodes(run, plan)
+    assert np.max(np.abs(flown - reference[nodes])) < 1e-6
+    still = Study(plan, scenario(), ["open-loop"]).run(0, 0)["open-loop"]
+    assert np.max(np.abs(still.states[-1, POS] - run.states[-1, POS])) > 0.01
+    assert run.min_clearance != still.min_clearance  # judged with the delayed cavity
+
+
+def test_in_a_steady_current_the_delayed_cavity_drifts_with_the_water(plan):
+    """The hand derivation of the quasi-steady test below holds for the delayed cavity only
+    if its sections move with the water: relative to the water the flight is the still-water
+    one, so over ground every position moves by w t and the clearance is the same."""
+    w = np.array([0.3 * np.cos(np.radians(30.0)), 0.3 * np.sin(np.radians(30.0)), 0.2])
+    current = {"speed": 0.3, "direction_deg": 30.0, "vertical": 0.2}
+    still = Study(plan, _delayed(), ["open-loop"]).run(0, 0)["open-loop"]
+    moved = Study(plan, _delayed(current=current), ["open-loop"]).run(0, 0)["open-loop"]
+    t = moved.time[:, None]
+    assert np.allclose(moved.states[:, POS], still.states[:, POS] + w * t, atol=1e-6)
+    assert np.allclose(moved.states[:, ATT], still.states[:, ATT], atol=1e-9)
+    assert moved.min_clearance == pytest.approx(still.min_clearance, abs=1e-7)
+
+
 @pytest.mark.parametrize("current", [{"vertical": 0.2}, {"speed": 0.3, "direction_deg": 30.0}])
 def test_a_steady_current_moves_the_open_loop_flight_by_w_times_t(plan, current):
     """Hand derivation (fly/flight.py): relative to the water the flight is the still-water
@@ -175,6 +220,9 @@ def test_same_seed_same_runs_with_one_and_two_workers(plan_file, tmp_path):
     ("current:\n  speed: {uniform: [2.0, 1.0]}\n",
      ["bad.yaml:2", "current.speed.uniform: low 2 is above high 1"]),
     ("actuators:\n  lag: 0.1\n", ["bad.yaml:2", "lag"]),
+    ("physics: {cavity: delayed, gas: inventory}\n",
+     ["gas: inventory with the delayed cavity is not offered"]),
+    ("physics: {cavity: remembered}\n", ["bad.yaml:1", "physics.cavity"]),
 ])
 def test_bad_scenarios_are_refused_in_one_line(plan_file, tmp_path, text, needles):
     (tmp_path / "bad.yaml").write_text(text)
