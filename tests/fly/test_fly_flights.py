@@ -253,18 +253,23 @@ def test_fly_refuses_a_trim_file_and_an_existing_output(plan_file, tmp_path):
         "lqr-water, replan)"]
 
 
-def test_runge_kutta_truth_flight_agrees_with_cvodes(plan):
+@pytest.mark.parametrize("lead,position,end", [(False, 1e-4, 5e-5), (True, 3e-4, 1e-4)])
+def test_runge_kutta_truth_flight_agrees_with_cvodes(plan, lead, position, end):
     """The two integrations of one dispersed world (lag, noise, current, drawn parameters)
-    give the same flight: Runge-Kutta's 1 ms substeps against CVODES at 1e-10."""
+    give the same flight: Runge-Kutta's 1 ms substeps against CVODES at 1e-10. With the
+    lead, the lag's rate is the plan's, and this plan rides its rate limits: the rate clip's
+    kink is crossed all along the ramps, where RK4 is less accurate (measured: 1.3e-4 m; 5e-8 m
+    without the clip, 4.5e-6 m with 0.5 ms substeps; the success rules are 0.05 m and up)."""
     dispersed = load_scenario("dispersed.yaml")[0].model_dump()
+    dispersed["actuators"]["lead"] = lead
     out = {}
     for integration in ({"method": "rk4", "step": 1e-3},
                         {"method": "cvodes", "tolerance": 1e-10}):
         sc = Scenario.model_validate({**dispersed, "integration": integration})
         out[integration["method"]] = Study(plan, sc, ["lqr"]).run(3, 1)["lqr"]
     rk, cv = out["rk4"], out["cvodes"]
-    assert np.abs(rk.states[:, POS] - cv.states[:, POS]).max() < 1e-4  # m
-    assert rk.end_value == pytest.approx(cv.end_value, abs=5e-5)  # m
+    assert np.abs(rk.states[:, POS] - cv.states[:, POS]).max() < position  # m
+    assert rk.end_value == pytest.approx(cv.end_value, abs=end)  # m
     assert rk.min_clearance == pytest.approx(cv.min_clearance, abs=1e-5)
 
 
