@@ -883,6 +883,10 @@ def design(
                                          "config is written beside it as <stem>.config.yaml."),
     workers: int = typer.Option(1, "--workers", min=1, max=64, help="Local processes: the "
                                 "legs' re-solves side by side, and the Monte Carlo runs."),
+    resume: bool = Flag("--resume", help="Reuse the designs an interrupted run of the same "
+                        "inputs evaluated (kept in <output stem>.journal.jsonl): the "
+                        "baseline is solved again, the optimizer replays the kept designs "
+                        "and solves only the new ones."),
     overwrite: bool = OverwriteOpt,
     quiet: bool = QuietOpt,
     json_out: bool = JsonOpt,
@@ -918,12 +922,16 @@ def design(
                 shown = ", ".join(f"{v:.6g}" for v in values)
                 typer.echo(f"[{k}] J = {ev.objective:.6f} s at ({shown})", err=True)
 
+        from supercav_cli.design.journal import Journal, inputs_key, journal_path
+
+        journal = Journal(journal_path(out), inputs_key(mission))
         try:
-            result = design_run.solve(mission, path, tell)
+            result = design_run.solve(mission, path, tell, journal, resume)
         except DesignFailed as exc:
             fail(str(exc), EXIT_NO_SOLUTION)
         write_design(out, result, mission, command_line(), overwrite)
         write_text(config_out, optimal_config_text(result, mission.variables, path), overwrite)
+        journal.remove()  # the result is written: nothing left to resume
         _report_design(result, mission, path, out, config_out, quiet, json_out)
 
 

@@ -63,24 +63,42 @@ class DesignResult:
     wall_time: float = 0.0
     monte_carlo: list = field(default_factory=list)  # design/monte_carlo.LegOdds per leg
     failed_evaluations: int = 0  # designs whose trim or a leg failed (the optimizer's path)
+    replayed_evaluations: int = 0  # designs answered from an interrupted run's journal
 
 
 class _Evaluator:
-    """Evaluations cached by their values; each warm from the nearest evaluated design."""
+    """Evaluations cached by their values; each warm from the nearest evaluated design.
+    ``journal`` (design/journal.Journal): every new evaluation is appended to it; ``kept``:
+    the evaluations an interrupted run journaled, answered without a solve (they have no
+    plans, so a warm start is always from a design solved in this run)."""
 
-    def __init__(self, mission, baseline):
-        self.mission, self.done = mission, {tuple(baseline.values): baseline}
-        self.centre, self.failed = baseline, 0
+    def __init__(self, mission, baseline, journal=None, kept=()):
+        self.mission, self.done = mission, {}
+        for ev in kept:
+            self.done[self._key(ev.values)] = ev
+        self.done[self._key(baseline.values)] = baseline
+        self.centre, self.failed, self.journal, self.replayed = baseline, 0, journal, 0
+        self._kept = {self._key(ev.values) for ev in kept}
+
+    @staticmethod
+    def _key(values):
+        return tuple(np.round(values, 15))
 
     def __call__(self, values, near=False):
-        key = tuple(np.round(values, 15))
+        key = self._key(values)
         if key not in self.done:
             self.done[key] = self.mission.evaluate(values, start=self.centre, near=near)
+            self.failed += not self.done[key].ok
+            if self.journal is not None:
+                self.journal.add(self.done[key])
+        elif key in self._kept:
+            self._kept.discard(key)
+            self.replayed += 1
             self.failed += not self.done[key].ok
         return self.done[key]
 
     def accept(self, ev):
-        if ev.ok:
+        if ev.ok and all(leg.solution is not None for leg in ev.legs):
             self.centre = ev
 
 
@@ -200,10 +218,10 @@ class OuterProblem:
     the variables' scale instead of as small as the slopes; a design without a plan counts
     as ten times the baseline's J."""
 
-    def __init__(self, mission, baseline, on_iteration=None):
+    def __init__(self, mission, baseline, on_iteration=None, journal=None, kept=()):
         self.mission, self.baseline, self.on_iteration = mission, baseline, on_iteration
         self.scaled = Scaled(mission.variables)
-        self.evaluate = _Evaluator(mission, baseline)
+        self.evaluate = _Evaluator(mission, baseline, journal, kept)
         self.read = _read(mission)
         self.f_scale = baseline.objective
         self.history = [(0, baseline.values.copy(), baseline.objective)]
@@ -264,10 +282,11 @@ class OuterProblem:
             int(res.nit)
 
 
-def optimize(mission, baseline, on_iteration=None):
-    """Optimize the design from ``baseline`` (an Evaluation of the start, full solves)."""
+def optimize(mission, baseline, on_iteration=None, journal=None, kept=()):
+    """Optimize the design from ``baseline`` (an Evaluation of the start, full solves);
+    ``journal``, ``kept``: see _Evaluator (design/journal.py)."""
     began = time.perf_counter()
-    outer = OuterProblem(mission, baseline, on_iteration)
+    outer = OuterProblem(mission, baseline, on_iteration, journal, kept)
     best, status, success, iterations = baseline, "start evaluated only", True, 0
     if mission.design.optimizer.max_iterations > 0 and outer.scaled.free.any():
         best, status, success, iterations = outer.solve()
@@ -286,7 +305,8 @@ def optimize(mission, baseline, on_iteration=None):
                          mission.design.optimizer.step)
     return DesignResult(baseline, optimum, sens, outer.history, status, success, iterations,
                         mission.evaluations, time.perf_counter() - began,
-                        failed_evaluations=outer.evaluate.failed)
+                        failed_evaluations=outer.evaluate.failed,
+                        replayed_evaluations=outer.evaluate.replayed)
 
 
 def _unit(constraint):

@@ -85,11 +85,20 @@ def evaluate_baseline(mission):
     return baseline
 
 
-def solve(mission, path, on_iteration=None):
+def solve(mission, path, on_iteration=None, journal=None, resume=False):
     """The DesignResult of a loaded, checked mission: the baseline, the optimizer, and with
-    ``monte_carlo`` set both vehicles flown in its scenario (design/monte_carlo.py)."""
+    ``monte_carlo`` set both vehicles flown in its scenario (design/monte_carlo.py).
+    ``journal`` (design/journal.Journal): the optimizer's evaluations kept in it as they are
+    made; with ``resume`` those it already holds are replayed instead of solved."""
+    from supercav_cli.design.journal import kept_evaluation
+
+    kept = []
+    if journal is not None:
+        kept = [kept_evaluation(row) for row in journal.load()] if resume else []
+        if not resume:
+            journal.start()
     try:
-        result = optimize(mission, evaluate_baseline(mission), on_iteration)
+        result = optimize(mission, evaluate_baseline(mission), on_iteration, journal, kept)
     finally:
         mission.close()
     if mission.design.monte_carlo is not None:

@@ -12,6 +12,7 @@ def summary(result, mission):
         "verified": all(leg.verified for leg in best.legs),
         "iterations": result.iterations, "evaluations": result.evaluations,
         "failed_evaluations": result.failed_evaluations,
+        "replayed_evaluations": result.replayed_evaluations,
         "wall_time_s": result.wall_time,
         "objective": {"baseline": base.objective, "optimal": best.objective},
         "variables": [{"key": v.key, "min": v.min, "max": v.max,
@@ -81,6 +82,8 @@ def lines(result, mission):
                        f"[{p['wilson_low']:.2f}, {p['wilson_high']:.2f}]")
     failed = (f", {result.failed_evaluations} of them without a plan (stepped back)"
               if result.failed_evaluations else "")
+    if result.replayed_evaluations:
+        failed += f", {result.replayed_evaluations} replayed from the journal"
     out.append(f"optimizer: {result.status} ({result.iterations} iterations, "
                f"{result.evaluations} evaluations{failed}, {result.wall_time:.0f} s)")
     return out

@@ -129,3 +129,50 @@ def test_an_optimizer_stopped_by_its_iteration_limit_is_written_flagged_with_exi
         assert not h5.attrs["converged"]
         assert "Iteration limit" in h5.attrs["solver_status"]
         assert h5.attrs["verified"]  # its legs still fly: the best iterate, flagged
+
+
+def test_an_interrupted_design_resumes_from_its_journal(design_run, tmp_path, monkeypatch):
+    """Interrupted after the baseline and three of the optimizer's designs, the run leaves
+    no result and a journal of those three; resumed, it replays them without a solve and
+    ends at the uninterrupted run's optimum (its warm starts differ: to the solvers'
+    tolerances), and removes the journal. A journal of other inputs is refused."""
+    from supercav_cli.design.mission import Mission
+
+    _, res = design_run
+    reference = json.loads(res.output)
+    path = small_design(tmp_path)
+    real, calls = Mission.evaluate, []
+
+    def interrupted(self, *args, **kw):
+        calls.append(args[0])
+        if len(calls) > 4:  # the baseline, then three designs of the optimizer
+            raise KeyboardInterrupt
+        return real(self, *args, **kw)
+
+    monkeypatch.setattr(Mission, "evaluate", interrupted)
+    out = tmp_path / "d.h5"
+    res = invoke(["design", path, "-o", out, "-q"], tmp_path)
+    assert res.exit_code == 130, res.output
+    assert not out.exists() and not (tmp_path / "d.config.yaml").exists()
+    journal = tmp_path / "d.journal.jsonl"
+    rows = [json.loads(line) for line in journal.read_text().splitlines()[1:]]
+    assert [r["values"] for r in rows] == [list(map(float, c)) for c in calls[1:4]]
+    monkeypatch.setattr(Mission, "evaluate", real)
+    res = invoke(["design", path, "-o", out, "--json", "--resume"], tmp_path)
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.output)
+    assert doc["replayed_evaluations"] == 3
+    assert doc["evaluations"] <= reference["evaluations"] - 3 + 1
+    for got, want in zip(doc["variables"], reference["variables"]):
+        assert got["optimal"] == pytest.approx(want["optimal"], rel=1e-6, abs=1e-9)
+    assert not journal.exists() and out.exists()
+    # a journal of other inputs: refused in one line before anything is solved
+    foreign = tmp_path / "f.journal.jsonl"
+    foreign.write_text('{"journal": "supercav design", "version": 1, "inputs": "other"}\n')
+    monkeypatch.setattr(Mission, "evaluate", lambda *a, **k: pytest.fail("solved"))
+    res = invoke(["design", path, "-o", tmp_path / "f.h5", "--resume"], tmp_path)
+    assert res.exit_code == 2, res.output
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "f.journal.jsonl: the journal of a run of another design" \
+        in lines[0], res.stderr
+    assert not (tmp_path / "f.h5").exists()
