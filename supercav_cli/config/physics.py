@@ -87,10 +87,49 @@ def largest_covering_sigma(vehicle, environment):
 
 def flight_path_check(model, mcfg):
     """What the flight check asks of a flight's path (solve/verify.PathLimits): the no-contact
-    constraint as the maneuver asks for it, the model's sigma band and submergence."""
+    constraint as the maneuver asks for it, the model's sigma band and submergence, and the
+    maneuver's own path, event, integral and terminal constraints (declared_bounds)."""
     from supercav_cli.solve.verify import PathLimits
 
     nc, v = mcfg.no_contact, mcfg.verification
-    limits = PathLimits(nc.kind if nc.enabled else None, v.sigma, v.position)
+    limits = PathLimits(nc.kind if nc.enabled else None, v.sigma, v.position,
+                        declared_bounds(model, mcfg))
     return lambda trajectory, flown: limits.checks(model, trajectory, flown)
+
+
+def quantity_slack(model, name, verification):
+    """(slack, unit) of a quantity on a flight: the flight's own error in it, as the
+    verification tolerances allow it (positions, velocities, rates, attitude angles; sigma
+    its band's slack), none for a control (flown exactly as stored)."""
+    v = verification
+    attitude = math.radians(v.attitude_deg)
+    kinds = {"x": (v.position, "m"), "y": (v.position, "m"), "z": (v.position, "m"),
+             "depth": (v.position, "m"), "h_p": (v.position, "m"),
+             "u": (v.velocity, "m/s"), "v": (v.velocity, "m/s"), "w": (v.velocity, "m/s"),
+             "speed": (v.velocity, "m/s"),
+             "p": (v.rate, "rad/s"), "q": (v.rate, "rad/s"), "r": (v.rate, "rad/s"),
+             "psi": (attitude, "rad"), "theta": (attitude, "rad"), "phi": (attitude, "rad"),
+             "alpha_p": (attitude, "rad"), "sigma": (v.sigma, "")}
+    kinds.update({f"q{i}": (attitude / 2, "") for i in range(4)})  # |dq| ~ angle / 2
+    if name in model.control_names:
+        return 0.0, ""
+    return kinds[name]
+
+
+def declared_bounds(model, mcfg):
+    """The maneuver's path, event, integral and terminal constraints as flight checks
+    (solve/verify.DeclaredBound): a control's bound to 1e-6 of the limit (IPOPT's bounds
+    hold to its tolerance), any other quantity's within the flight's own error in it
+    (quantity_slack), an integral's within that slack per second of the flight."""
+    from supercav_cli.solve.verify import DeclaredBound
+
+    out = []
+    for section in ("path", "events", "integrals", "terminal"):
+        for k, b in enumerate(getattr(mcfg, section)):
+            lo, hi = b.si()
+            slack, unit = quantity_slack(model, b.quantity, mcfg.verification)
+            slack += 1e-6 * max(1.0, *(abs(x) for x in (lo, hi) if np.isfinite(x)))
+            out.append(DeclaredBound(section, k, b.quantity, lo, hi, slack, unit,
+                                     getattr(b, "s", None)))
+    return tuple(out)
 

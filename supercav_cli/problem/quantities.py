@@ -36,4 +36,5 @@ def quantity_function(model, name):
         expr = euler_321(y[STATE.slices("attitude")])[("psi", "theta", "phi").index(name)]
     else:
         raise KeyError(name)
-    return ca.Function(name, [y, u], [expr], ["y", "u"], [name])
+    # the output is named "value": a quantity may share its name with an input (u, y)
+    return ca.Function(name, [y, u], [expr], ["y", "u"], ["value"])

@@ -121,6 +121,8 @@ class PathLimits:
     no_contact: str = None  # "clearance" (h_p <= 0), "angle" (alpha_p <= critical), None
     sigma_slack: float = 0.0  # how far sigma may leave its band
     z_slack: float = 0.0  # m, how far the CG may rise above its highest position
+    # the maneuver's own constraints (DeclaredBound), each with the slack its flight may take
+    declared: tuple = ()
 
     def checks(self, model, trajectory, flown):
         """[PathCheck] of the flown states (at the trajectory's points)."""
@@ -152,7 +154,58 @@ class PathLimits:
                                     c.sigma_max + self.sigma_slack, ""))
             checks.append(PathCheck("z_max", "highest CG position z", float(np.max(
                 flown[:, STATE.index("z")])), c.highest_z + self.z_slack, "m"))
+        for bound in self.declared:
+            checks += bound.checks(model, trajectory, flown, controls)
         return checks
+
+
+@dataclass(frozen=True)
+class DeclaredBound:
+    """A path, event, integral or terminal constraint of the maneuver file (its ``section``
+    and index ``k``) checked on the flight: the flown quantity (at every point; at s = ``s``
+    for an event; at the end for a terminal one; its integral over the flight by the
+    trapezoidal rule for an integral) within [lo - slack, hi + slack] (an integral's: slack
+    per second of the flight). The slack is the flight's own error in that quantity's kind
+    (config/physics.declared_bounds)."""
+
+    section: str
+    k: int
+    quantity: str
+    lo: float
+    hi: float
+    slack: float
+    unit: str = ""
+    s: float = None
+
+    def checks(self, model, trajectory, flown, controls):
+        from supercav_cli.problem.quantities import quantity_function
+
+        fq = quantity_function(model, self.quantity).map(len(flown))
+        values = np.array(fq(flown.T, controls.T).full()).ravel()
+        time = np.asarray(trajectory.time, float)
+        if self.section == "path":
+            low, high = float(np.min(values)), float(np.max(values))
+        else:
+            if self.section == "integrals":
+                value = float(np.sum(np.diff(time) * (values[1:] + values[:-1]) / 2))
+            elif self.section == "events":
+                value = float(np.interp(self.s * time[-1], time, values))
+            else:
+                value = float(values[-1])
+            low = high = value
+        what = f" at s = {self.s:g}" if self.section == "events" else \
+            {"path": "", "integrals": " (integral)", "terminal": " at the end"}[self.section]
+        key = f"{self.section}_{self.k}_{self.quantity}"
+        unit = self.unit + (" s" if self.section == "integrals" else "")
+        slack = self.slack * time[-1] if self.section == "integrals" else self.slack
+        out = []
+        if np.isfinite(self.lo):
+            out.append(PathCheck(f"{key}_min", f"lowest {self.quantity}{what}", low,
+                                 self.lo - slack, unit.strip(), upper=False))
+        if np.isfinite(self.hi):
+            out.append(PathCheck(f"{key}_max", f"highest {self.quantity}{what}", high,
+                                 self.hi + slack, unit.strip()))
+        return out
 
 
 # part of the compiled flight library's cache key: change it when what it holds changes
