@@ -113,6 +113,12 @@ def quantity_slack(model, name, verification):
     kinds.update({f"q{i}": (attitude / 2, "") for i in range(4)})  # |dq| ~ angle / 2
     if name in model.control_names:
         return 0.0, ""
+    if name == "gas_mass_flow":  # rho_g moves with the depth: rho g dz / (R T) at most Q
+        from supercav_cli.model.gas import GAS_CONSTANT, GAS_TEMPERATURE
+
+        q_max = float(model.control_upper[model.control_index("ventilation")])
+        return (model.rho * model.g * v.position / (GAS_CONSTANT * GAS_TEMPERATURE) * q_max,
+                "kg/s")
     return kinds[name]
 
 

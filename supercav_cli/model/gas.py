@@ -35,6 +35,7 @@ import casadi as ca
 from supercav_cli.model import cavitation, cavity
 
 GAS_CONSTANT = 287.05  # J / (kg K), dry air
+GAS_TEMPERATURE = 293.15  # K: the gas in the cavity is isothermal at 20 C
 VOLUME_FACTOR = 4 ** (5 / 6) * math.gamma(11 / 6) ** 2 / math.gamma(11 / 3)
 
 
@@ -56,6 +57,24 @@ def leakage_flow(sigma, sigma_v, speed, cavitator_diameter, cd0, gamma):
         cavitator_diameter**2
 
 
+def cavity_gas_density(model, y, sigma, temperature=GAS_TEMPERATURE):
+    """rho_g (kg/m^3) of the gas in a ventilated cavity at ``sigma``: p_c = p_inf - sigma q
+    at the state y's depth and cavitator speed (expressions of y)."""
+    c = model.cavitation
+    p_c = model.ambient_pressure(y) - sigma * cavitation.dynamic_pressure(
+        model.cavitator_speed(y), model.rho)
+    return gas_density(p_c, c.vapour_pressure, temperature)
+
+
+def gas_mass_flow(model, y, u, temperature=GAS_TEMPERATURE):
+    """rho_g Q (kg/s): the gas the control 'ventilation' (Q, m^3/s at cavity pressure)
+    blows, at the model's own sigma (the algebraic cavity's, in balance with Q); its
+    integral over a maneuver is the gas the vehicle's supply gives (the quantity
+    gas_mass_flow of a maneuver's constraints: a finite supply)."""
+    return cavity_gas_density(model, y, model.sigma_function(y, u), temperature) * \
+        u[model.control_index("ventilation")]
+
+
 # the supply runs out over its last this much gas (kg): the flow falls linearly to zero at
 # the empty supply, so that it is never overdrawn and the integrator meets no jump
 SUPPLY_CUTOFF = 0.01
@@ -70,7 +89,7 @@ class GasInventory:
     ``time_constant(y, sigma)``: the filling time constant (s) of the linearization at fixed
     y (module docstring); ``start(y, u)``: the extra states in balance with the flow."""
 
-    def __init__(self, model, temperature=293.15, supply=None):
+    def __init__(self, model, temperature=GAS_TEMPERATURE, supply=None):
         c = model.cavitation
         if c is None or c.cavity_pressure != "ventilated":
             raise ValueError("the gas inventory needs a ventilated cavity "
@@ -84,8 +103,7 @@ class GasInventory:
         u = ca.SX.sym("u", model.n_controls)
         speed = model.cavitator_speed(y)
         p_inf = model.ambient_pressure(y)
-        p_c = p_inf - s * cavitation.dynamic_pressure(speed, model.rho)
-        rho_g = gas_density(p_c, c.vapour_pressure, temperature)
+        rho_g = cavity_gas_density(model, y, s, temperature)
         mass = rho_g * cavity_volume(d_n, s, model.cd0)
         sigma_v = cavitation.cavitation_number(p_inf, c.vapour_pressure, speed, model.rho)
         leak = leakage_flow(s, sigma_v, speed, d_n, model.cd0, c.leakage_coefficient)

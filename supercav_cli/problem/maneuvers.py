@@ -18,7 +18,7 @@ from supercav_cli.model.rotation import rotate
 from supercav_cli.model.states import STATE
 from supercav_cli.problem.errors import ProblemError
 from supercav_cli.problem.ocp import Constraint, EventConstraint, Memory, OptimalControlProblem
-from supercav_cli.problem.quantities import quantity_function, quantity_names
+from supercav_cli.problem.quantities import VENTILATED, quantity_function, quantity_names
 from supercav_cli.problem.trajectory import Trajectory
 
 VEL, RATE, POS, ATT = STATE.slices("velocity", "rate", "position", "attitude")
@@ -147,6 +147,11 @@ def _constraints(model, mcfg):
     out = {"path": [], "events": [], "integrals": [], "terminal": []}
     for section in out:
         for k, b in enumerate(getattr(mcfg, section)):
+            if b.quantity in VENTILATED and b.quantity not in known:
+                raise ProblemError((section, k, "quantity"), f"'{b.quantity}' needs a "
+                                   f"ventilated cavity (the model config's environment."
+                                   f"cavitation.cavity_pressure: ventilated, e.g. -c "
+                                   f"ventilated.yaml)")
             if b.quantity not in known:
                 raise ProblemError((section, k, "quantity"), f"unknown quantity "
                                    f"'{b.quantity}' (known: {', '.join(known)})")

@@ -8,11 +8,15 @@ from supercav_cli.model.states import STATE
 
 # derived quantities with their units, besides the states and controls
 DERIVED = {"depth": "m", "speed": "m/s", "alpha_p": "rad", "h_p": "m", "psi": "rad",
-           "theta": "rad", "phi": "rad", "sigma": "1"}
+           "theta": "rad", "phi": "rad", "sigma": "1", "gas_mass_flow": "kg/s"}
+# derived quantities that only a ventilated cavity has
+VENTILATED = ("gas_mass_flow",)
 
 
 def quantity_names(model):
-    return list(model.state_names) + list(model.control_names) + list(DERIVED)
+    ventilated = "ventilation" in model.control_names
+    return list(model.state_names) + list(model.control_names) + [
+        name for name in DERIVED if ventilated or name not in VENTILATED]
 
 
 def quantity_function(model, name):
@@ -32,6 +36,10 @@ def quantity_function(model, name):
         expr = alpha_p if name == "alpha_p" else h_p
     elif name == "sigma":
         expr = model.sigma_function(y, u)
+    elif name == "gas_mass_flow" and "ventilation" in model.control_names:
+        from supercav_cli.model.gas import gas_mass_flow
+
+        expr = gas_mass_flow(model, y, u)
     elif name in ("psi", "theta", "phi"):
         expr = euler_321(y[STATE.slices("attitude")])[("psi", "theta", "phi").index(name)]
     else:

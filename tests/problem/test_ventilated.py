@@ -53,3 +53,31 @@ def test_ventilated_dive_durations_are_pinned(dives):
     pinned = {10.0: 1.5246, 50.0: 2.5126}
     for run in runs:
         assert run.solution.t_final == pytest.approx(pinned[run.target], rel=5e-3), run.target
+
+
+def test_a_finite_gas_supply_is_kept_on_the_flight_and_costs_time(tmp_path):
+    """A 5 m ventilated dive with its gas bounded (integrals: gas_mass_flow, kg: the supply)
+    below what the free dive blows: the plan keeps the supply, its flight too (the flight
+    check's integral), and it is slower than the free one."""
+    import h5py
+    from typer.testing import CliRunner
+
+    from supercav_cli.cli import app
+
+    def dive(name, supply):
+        out = tmp_path / f"{name}.h5"
+        res = CliRunner().invoke(app, ["dive", "--depth", "5", "-c", "ventilated.yaml",
+                                       "--nodes", "12", "-o", str(out), "-q", "--set",
+                                       f"integrals=[{{quantity: gas_mass_flow, max: {supply}}}]"])
+        assert res.exit_code == 0, res.output
+        with h5py.File(out) as h5:
+            v = h5["verification"].attrs
+            assert v["verified"]
+            return (float(h5["solver"].attrs["final_time"]),
+                    float(v["path_integrals_0_gas_mass_flow_max_value"]))
+
+    t_free, used = dive("free", 100.0)
+    assert 0.5 < used < 5.0  # kg: about 1 kg/s for about a second
+    t_short, used_short = dive("short", round(0.85 * used, 4))
+    assert used_short <= round(0.85 * used, 4) * (1 + 1e-4)
+    assert t_short > t_free

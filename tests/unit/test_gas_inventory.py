@@ -13,6 +13,7 @@ from scipy.integrate import quad, solve_ivp
 from supercav_cli.model.gas import VOLUME_FACTOR, GasInventory, cavity_volume
 
 R_AIR, T_GAS = 287.05, 293.15
+STATE_Z = 8  # z in the state vector (u v w p q r x y z q0..q3)
 
 
 @pytest.fixture(scope="module")
@@ -221,3 +222,20 @@ def test_the_supply_falls_by_the_gas_blown_and_runs_out(ventilated):
         assert flown.shape[1] == len(tr.state) + 2
         assert flown[-1, -1] == pytest.approx(expected, rel=2e-3)
     assert balance.density(s0) * flow > 0.5  # the 0.5 kg supply is used up within the second
+
+
+def test_the_gas_mass_flow_quantity_is_rho_g_times_the_flow(ventilated):
+    """gas_mass_flow (the quantity of a finite-supply constraint) at the trim and 10 m deeper
+    is rho_g Q with rho_g from the formulas here, at the model's sigma there."""
+    from supercav_cli.problem.quantities import quantity_function
+
+    cfg, model, tr, _ = ventilated
+    f = quantity_function(model, "gas_mass_flow")
+    flow = tr.controls[model.control_index("ventilation")]
+    speed = float(np.linalg.norm(tr.state[:3]))
+    for dz in (0.0, 10.0):
+        y = np.array(tr.state, float)
+        y[STATE_Z] -= dz
+        s = float(model.sigma_function(y, tr.controls))
+        by_hand = Balance(cfg, speed, cfg.environment.cavitation.depth + dz).density(s) * flow
+        assert float(f(y, tr.controls)) == pytest.approx(by_hand, rel=1e-6), dz
