@@ -131,6 +131,7 @@ def test_an_optimizer_stopped_by_its_iteration_limit_is_written_flagged_with_exi
         assert h5.attrs["verified"]  # its legs still fly: the best iterate, flagged
 
 
+@pytest.mark.slow  # two more design runs (~15 s)
 def test_an_interrupted_design_resumes_from_its_journal(design_run, tmp_path, monkeypatch):
     """Interrupted after the baseline and three of the optimizer's designs, the run leaves
     no result and a journal of those three; resumed, it replays them without a solve and
