@@ -820,6 +820,10 @@ def report(
     fly_margin: bool = typer.Option(True, "--fly-margin/--no-fly-margin", help="Also plan "
                                     "each flown maneuver with an actuator margin (as a plan "
                                     "meant to be tracked is) and fly it the same way."),
+    design: Optional[Path] = typer.Option(None, "--design", help="A result file of supercav "
+                                          "design: a section with the baseline against the "
+                                          "optimal vehicle (variables, slopes, durations, "
+                                          "Monte Carlo odds, figures)."),
     figures: bool = typer.Option(True, "--figures/--no-figures", help="Draw the figures "
                                  "(figures/*.png) and show them in report.md; --no-figures: "
                                  "the tables and the claims' verdicts only (a tenth faster)."),
@@ -842,6 +846,10 @@ def report(
                 from supercav_cli.config.loader import load_scenario
 
                 load_scenario(fly_scenario)
+            if design is not None:
+                from supercav_cli.plot.report.running import read_design_result
+
+                read_design_result(design)
             typer.echo(f"# dry run: nothing solved, nothing written (the report would be "
                        f"{output / 'report.md'})")
             from supercav_cli.tables import plural
@@ -863,7 +871,8 @@ def report(
         result = run_report(output, workers=workers, sweeps_dir=sweeps, resume=resume,
                             overwrite=overwrite, command_line=command_line(),
                             progress=progress, physics=physics, fly_runs=fly_runs,
-                            fly_scenario=fly_scenario, fly_margin=fly_margin, draw=figures)
+                            fly_scenario=fly_scenario, fly_margin=fly_margin, draw=figures,
+                            design=design)
         if not quiet:
             for claim in result["claims"]:
                 typer.echo(f"  [{claim['verdict']:<8}] {claim['claim']}")

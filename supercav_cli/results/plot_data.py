@@ -270,9 +270,15 @@ def _read_design(h5, path, config_yaml):
             pair.append(case)
         legs[name] = pair
     variables = _datasets(h5["design/variables"])
+    mc = None
+    if "design/monte_carlo" in h5:
+        g = h5["design/monte_carlo"]
+        mc = {"table": _datasets(g), "attrs": {k: _plain(v) for k, v in g.attrs.items()}}
     return {"kind": "design", "file": str(path), "name": path.stem, "legs": legs,
             "variables": [_plain(k) for k in h5["design/variables/variable"][()]],
             "variable_table": variables, "leg_table": _datasets(h5["design/legs"]),
+            "leg_names": [_plain(k) for k in h5["design/legs/leg"][()]], "monte_carlo": mc,
+            "active": _plain(h5.attrs.get("active", "")),
             "config": config_yaml, "baseline_config": baseline_yaml,
             "objective": (float(h5.attrs["objective_baseline"]),
                           float(h5.attrs["objective_optimal"]))}

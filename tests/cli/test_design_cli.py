@@ -177,3 +177,39 @@ def test_an_interrupted_design_resumes_from_its_journal(design_run, tmp_path, mo
     assert len(lines) == 1 and "f.journal.jsonl: the journal of a run of another design" \
         in lines[0], res.stderr
     assert not (tmp_path / "f.h5").exists()
+
+
+@pytest.mark.slow  # a report of a one-case sweep
+def test_the_report_shows_a_design_beside_the_paper(design_run, tmp_path):
+    """`supercav report --design FILE`: a section with every variable baseline against
+    optimal (the numbers of the design's own summary), each leg's durations, both vehicles'
+    Monte Carlo odds and the design figures; a file of another kind is refused in one line
+    before anything is solved."""
+    folder, res = design_run
+    doc = json.loads(res.output)
+    sweeps = tmp_path / "sweeps"
+    sweeps.mkdir()
+    (sweeps / "dives.yaml").write_text(
+        "family: dive\nparameter: depth\nsettings:\n  grid.intervals: 6\n"
+        "  continuation.intervals: 10\n  compiled_code.enabled: false\nchains:\n  - [3.0]\n")
+    out = tmp_path / "report"
+    res = invoke(["report", "-o", out, "--sweeps", sweeps, "--design", folder / "d.h5",
+                  "--fly-runs", 0, "--no-physics", "-q"], tmp_path)
+    assert res.exit_code == 0, res.output
+    text = (out / "report.md").read_text()
+    section = text.split("## Beyond the paper: the vehicle designed with its maneuvers "
+                         "(`d.h5`)")[1].split("\n## ")[0]
+    for var in doc["variables"]:
+        row = [ln for ln in section.splitlines() if ln.startswith(f"| `{var['key']}` |")]
+        assert len(row) == 1 and f"| {var['baseline']:.6g} | {var['optimal']:.6g} |" in row[0]
+    (leg,) = doc["legs"]
+    row = [ln for ln in section.splitlines() if ln.startswith(f"| {leg['name']} | ")]
+    assert f"| {leg['duration_optimal_s']:.4f} |" in row[0]
+    assert "Flown 3 times in `dispersed.yaml` with `lqr`" in section
+    for name in ("durations", "sensitivities", "side_view"):
+        assert f"](figures/design-d-{name}.png)" in section
+        assert (out / "figures" / f"design-d-{name}.png").stat().st_size > 1000
+    res = invoke(["report", "-o", tmp_path / "other", "--sweeps", sweeps, "--design",
+                  out / "dives.h5", "--fly-runs", 0, "--no-physics"], tmp_path)
+    assert res.exit_code == 2 and "--design:" in res.stderr and "a sweep file" in res.stderr
+    assert not (tmp_path / "other" / "dives.h5").exists()

@@ -275,8 +275,51 @@ def _fly_section(flown, scenario):
     return L
 
 
+def _design_section(design):
+    """The section of a design result (supercav design): the objective, every variable
+    baseline against optimal with its bounds and slopes, each leg's duration, the Monte
+    Carlo odds of both vehicles, the design figures. ``design``: (path, data, figures)."""
+    if design is None:
+        return []
+    path, d, names = design
+    v, legs = d["variable_table"], d["leg_table"]
+    j0, j1 = d["objective"]
+    L = [f"## Beyond the paper: the vehicle designed with its maneuvers (`{Path(path).name}`)",
+         "", f"`supercav design` (docs/design.md): the objective J from {j0:.4f} to "
+         f"{j1:.4f} ({100 * (j1 / j0 - 1):+.2f} %)"
+         + (f"; held by: {d['active']}" if d["active"] else "") + ".", "",
+         "| variable | baseline | optimal | min | max | dJ/dd | dJ*/d(min) | dJ*/d(max) |",
+         "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for i, key in enumerate(d["variables"]):
+        L.append(f"| `{key}` | {v['baseline'][i]:.6g} | {v['optimal'][i]:.6g} | "
+                 f"{v['min'][i]:.6g} | {v['max'][i]:.6g} | {v['gradient'][i]:.3g} | "
+                 f"{v['sensitivity_min'][i]:.3g} | {v['sensitivity_max'][i]:.3g} |")
+    L += ["", "| leg | weight | T baseline [s] | T optimal [s] |", "| --- | --- | --- | --- |"]
+    for i, leg in enumerate(d["leg_names"]):
+        L.append(f"| {leg} | {legs['weight'][i]:g} | {legs['duration_baseline'][i]:.4f} | "
+                 f"{legs['duration_optimal'][i]:.4f} |")
+    mc = d.get("monte_carlo")
+    if mc:
+        t, a = mc["table"], mc["attrs"]
+        L += ["", f"Flown {a.get('runs')} times in `{a.get('scenario')}` with "
+              f"`{a.get('controller')}` (seed {a.get('seed')}):", "",
+              "| leg | success, baseline | success, optimal |", "| --- | --- | --- |"]
+        for i, leg in enumerate(d["leg_names"]):
+            L.append(f"| {leg} | {100 * t['success_rate_baseline'][i]:.0f} % "
+                     f"({100 * t['wilson_low_baseline'][i]:.0f}-"
+                     f"{100 * t['wilson_high_baseline'][i]:.0f} %) | "
+                     f"{100 * t['success_rate_optimal'][i]:.0f} % "
+                     f"({100 * t['wilson_low_optimal'][i]:.0f}-"
+                     f"{100 * t['wilson_high_optimal'][i]:.0f} %) |")
+    L += [""]
+    for name in names:
+        what = name.rsplit("-", 1)[-1].split(".")[0]
+        L += [f"design: {what}", "", _img(name, f"design {what}"), ""]
+    return L
+
+
 def render_markdown(sweeps, data, fam, runs, figures, claims, wall, command_line,
-                    timings=None, flown=(), fly_scenario=""):
+                    timings=None, flown=(), fly_scenario="", design=None):
     role_stem = {role: stem for stem, _, _, role in reversed(sweeps)}
     role_stem[COMPARISON] = COMPARISON
     n_agree = sum(c["verdict"] == AGREES for c in claims)
@@ -329,6 +372,7 @@ def render_markdown(sweeps, data, fam, runs, figures, claims, wall, command_line
         L += ["", _img(img, c["claim"]) if img else "", ""]
     L += _physics_section(sweeps, data, fam)
     L += _fly_section(list(flown), fly_scenario)
+    L += _design_section(design)
     L += ["## Families: durations, convergence, solve times, verification", "",
           "Solve time: IPOPT time of all continuation steps (from `/summary`); case wall time "
           "sum: `solver@total_wall_time` of every case (trim, NLP build, solves, "

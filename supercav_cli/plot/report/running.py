@@ -220,11 +220,22 @@ def _comparison_figure(fam, figdir, figures):
 
 # ------------------------------------------------------------------------ the report
 
+def read_design_result(path):
+    """The design dict of a design result file (results.plot_data), or a ConfigError naming
+    the file and what it is instead."""
+    data = read_result(path)
+    if data["kind"] != "design":
+        raise ConfigError(f"--design: {path}: a {data['kind']} file (allowed: the result "
+                          f"file of supercav design)")
+    return data
+
+
 def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False,
                command_line="", progress=None, physics=True, fly_runs=0,
-               fly_scenario=DEFAULT_SCENARIO, fly_margin=True, draw=True):
+               fly_scenario=DEFAULT_SCENARIO, fly_margin=True, draw=True, design=None):
     """Run the sweeps into ``outdir``, write the figures (only with ``draw``: without, the
-    report's tables and claims alone) and report.md; ``fly_runs`` > 0:
+    report's tables and claims alone) and report.md, with the section of the design result
+    file ``design`` when given; ``fly_runs`` > 0:
     the dive, turn and intercept also flown that many times in ``fly_scenario``, and with
     ``fly_margin`` also planned with an actuator margin and flown (plot/report/flying.py).
     Returns a dict (report path, claims, wall time, converged, the flown plans)."""
@@ -237,6 +248,7 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
         from supercav_cli.config.loader import load_scenario
 
         scenario, _ = load_scenario(fly_scenario)
+    design_data = read_design_result(design) if design is not None else None
     make_dir(outdir)
     figdir = outdir / "figures"
     if draw:
@@ -263,9 +275,19 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
     flown = fly_plans(fam, sweeps, outdir, figdir if draw else None, fly_runs, scenario,
                       Path(fly_scenario).name, workers, command_line=command_line, say=say,
                       margin=fly_margin)
+    design_section = None
+    if design_data is not None:
+        names = []
+        if draw:
+            from supercav_cli.plot.design_figures import DESIGN_FIGURES
+
+            figs = {name: fn(design_data) for name, fn in DESIGN_FIGURES.items()}
+            names = [p.name for p in save_figures(figs, figdir, f"design-{Path(design).stem}",
+                                                  "png", overwrite=True)]
+        design_section = (design, design_data, names)
     wall = time.perf_counter() - start
     text = render_markdown(sweeps, data, fam, runs, figures, claims, wall, command_line,
-                           timings, flown, Path(fly_scenario).name)
+                           timings, flown, Path(fly_scenario).name, design_section)
     report = outdir / "report.md"
     write_text(report, text)
     converged = all(c["converged"] for d in data.values() for c in d["cases"]) and all(
