@@ -21,14 +21,13 @@ The state z = (y, the actuators' positions with a lag), as TruthFlight's; it has
 interface (``begin`` starts a flight's record; ``step`` flies one piece).
 """
 
-import bisect
-
 import casadi as ca
 import numpy as np
 
 from supercav_cli.model.rotation import rotation_matrix
 from supercav_cli.model.states import STATE
 from supercav_cli.solve.assembly import sx_function
+from supercav_cli.solve.flight_memory import hermite
 
 POS, VEL, ATT = STATE.slices("position"), STATE.slices("velocity"), STATE.slices("attitude")
 
@@ -98,13 +97,8 @@ class DelayedTruth:
         """(state, actuators) at time s <= now, positions in the ground frame of now."""
         ts = self.ts
         if s >= 0.0 and len(ts) > 1:
-            i = min(max(bisect.bisect_right(ts, s) - 1, 0), len(ts) - 2)
-            h = ts[i + 1] - ts[i]
-            x = (s - ts[i]) / h
-            h00, h10 = 2 * x**3 - 3 * x**2 + 1, x**3 - 2 * x**2 + x
-            h01, h11 = -2 * x**3 + 3 * x**2, x**3 - x**2
-            y = (h00 * self.ys[i] + h10 * h * self.fs[i] + h01 * self.ys[i + 1]
-                 + h11 * h * self.fs[i + 1])
+            y, i = hermite(ts, self.ys, self.fs, s)
+            x = (s - ts[i]) / (ts[i + 1] - ts[i])
             u = self.us[i] + x * (self.us[i + 1] - self.us[i])
         elif s >= 0.0 and ts:  # only the start recorded: s is within the first step
             y, u = self.ys[0] + (s - ts[0]) * self.fs[0], self.us[0]

@@ -30,6 +30,18 @@ POS, VEL, ATT = STATE.slices("position"), STATE.slices("velocity"), STATE.slices
 MIN_STEP = 6.25e-5  # s: three halvings of the default step
 
 
+def hermite(ts, ys, fs, t):
+    """(state at t, the step index i with ts[i] <= t < ts[i + 1]) by cubic Hermite
+    interpolation of a record (times ``ts`` increasing, states ``ys`` and their derivatives
+    ``fs``, at least two entries)."""
+    i = min(max(bisect.bisect_right(ts, t) - 1, 0), len(ts) - 2)
+    h = ts[i + 1] - ts[i]
+    s = (t - ts[i]) / h
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    return h00 * ys[i] + h10 * h * fs[i] + h01 * ys[i + 1] + h11 * h * fs[i + 1], i
+
+
 class MemorySimulator:
     memory = True
 
@@ -65,12 +77,7 @@ class MemorySimulator:
         straight flight before 0)."""
         ts, ys, fs, t_start = rec
         if t >= t_start and len(ts) > 1:
-            i = min(max(bisect.bisect_right(ts, t) - 1, 0), len(ts) - 2)
-            h = ts[i + 1] - ts[i]
-            s = (t - ts[i]) / h
-            h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-            h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
-            y = h00 * ys[i] + h10 * h * fs[i] + h01 * ys[i + 1] + h11 * h * fs[i + 1]
+            y, _ = hermite(ts, ys, fs, t)
         elif t < 0:
             return self._straight(y0, t), self.history_controls
         else:
