@@ -61,10 +61,11 @@ class Journal:
                                    "inputs": self.key}) + "\n")
         os.replace(tmp, self.path)
 
-    def load(self):
-        """The kept evaluations ([dict]); [] and a new journal when there is none. Refuses a
-        journal of other inputs in one line."""
-        if not self.path.exists():
+    def open(self, resume):
+        """The evaluations to replay ([dict]): with ``resume`` those of the journal there
+        (a journal of other inputs is refused in one line); otherwise, or when there is
+        none, [] and a new journal."""
+        if not resume or not self.path.exists():
             self.start()
             return []
         lines = self.path.read_text().splitlines()

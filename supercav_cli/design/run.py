@@ -92,11 +92,7 @@ def solve(mission, path, on_iteration=None, journal=None, resume=False):
     made; with ``resume`` those it already holds are replayed instead of solved."""
     from supercav_cli.design.journal import kept_evaluation
 
-    kept = []
-    if journal is not None:
-        kept = [kept_evaluation(row) for row in journal.load()] if resume else []
-        if not resume:
-            journal.start()
+    kept = [] if journal is None else [kept_evaluation(row) for row in journal.open(resume)]
     try:
         result = optimize(mission, evaluate_baseline(mission), on_iteration, journal, kept)
     finally:

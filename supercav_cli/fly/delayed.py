@@ -24,6 +24,7 @@ interface (``begin`` starts a flight's record; ``step`` flies one piece).
 import casadi as ca
 import numpy as np
 
+from supercav_cli.fly.flight import TruthActuators
 from supercav_cli.model.rotation import rotation_matrix
 from supercav_cli.model.states import STATE
 from supercav_cli.solve.assembly import sx_function
@@ -32,54 +33,32 @@ from supercav_cli.solve.flight_memory import hermite
 POS, VEL, ATT = STATE.slices("position"), STATE.slices("velocity"), STATE.slices("attitude")
 
 
-class DelayedTruth:
+class DelayedTruth(TruthActuators):
     """A truth model with the delayed cavity and its RK4 integrator, built once per world's
     parameters; ``model`` must have been built with environment memory: delayed."""
 
     memory = True
+    gas = sigma_index = None  # the gas inventory is not offered with the delayed cavity
 
     def __init__(self, model, scenario, eta_index, max_step=5e-4):
         mem = model.memory
         if mem is None:
             raise ValueError("the delayed truth flight needs a model with the delayed cavity")
-        act = scenario.actuators
-        self.model, self.scenario, self.gas, self.sigma_index = model, scenario, None, None
-        ny, nu = model.n_states, model.n_controls
-        self.ny, self.nu, self.max_step = ny, nu, float(max_step)
-        self.lag = act.time_constant > 0
-        self.saturation = act.saturation
-        lo, hi = np.asarray(model.control_lower, float), np.asarray(model.control_upper, float)
-        self.lower, self.upper = lo, hi
-        self.actuators = slice(ny, ny + nu)  # the actuator positions in z (lag only)
-        k = len(mem.stations)
-        self.n_stations = k
-        z = ca.SX.sym("z", ny + (nu if self.lag else 0))
-        cmd, w, eta = ca.SX.sym("cmd", nu), ca.SX.sym("w", 3), ca.SX.sym("eta")
+        super().__init__(model, scenario, eta_index)
+        self.max_step = float(max_step)
+        k = self.n_stations = len(mem.stations)
+        z = ca.SX.sym("z", self.actuators.stop)
+        cmd, w, eta = ca.SX.sym("cmd", self.nu), ca.SX.sym("w", 3), ca.SX.sym("eta")
         m = [ca.SX.sym(f"m{i}", mem.scale.size) for i in range(k)]
-        if act.saturation:
-            cmd_s = ca.fmin(ca.fmax(cmd, ca.DM(np.where(np.isfinite(lo), lo, -1e30))),
-                            ca.DM(np.where(np.isfinite(hi), hi, 1e30)))
-        else:
-            cmd_s = cmd
-        y = z[:ny]
-        if self.lag:
-            u_act = z[ny:]
-            du = (cmd_s - u_act) / act.time_constant
-            if act.saturation:
-                r = ca.DM(np.where(np.isfinite(model.control_rate), model.control_rate, 1e30))
-                du = ca.fmin(ca.fmax(du, -r), r)
-        else:
-            u_act, du = cmd_s, ca.SX(0, 1)
-        gain = ca.SX(np.ones(nu))
-        gain[eta_index] = eta
-        ydot = sx_function(mem.dynamics)(y, u_act * gain, *m)
+        u_in, du, u_act = self.actuator_inputs(cmd, z[self.actuators], eta)
+        ydot = sx_function(mem.dynamics)(z[:self.ny], u_in, *m)
         ydot_ground = ca.vertcat(ydot[:POS.start], ydot[POS] + w, ydot[POS.stop:])
         self._rhs = ca.Function("delayed_truth_rhs", [z, cmd, w, eta, *m],
                                 [ca.vertcat(ydot_ground, du), ydot, u_act])
         self._delays = sx_function(mem.delays)
         self._quantities = sx_function(mem.quantities).map(k)
         self._breakdown = sx_function(mem.breakdown)
-        self.begin(np.zeros(ny + (nu if self.lag else 0)), np.zeros(nu))
+        self.begin(np.zeros(self.actuators.stop), np.zeros(self.nu))
 
     # ------------------------------------------------------------------ the record
     def begin(self, z0, u0):
@@ -110,32 +89,31 @@ class DelayedTruth:
         y[POS] += drift_now
         return y, u
 
-    def _eval(self, t, z, cmd, w, eta, drift):
-        """(z', the water-frame y', the actuators' positions) at time t."""
-        y = z[:self.ny]
+    def _memory(self, t, y, drift):
+        """The memory quantities per station (columns) of the state ``y`` at time ``t``, read
+        from the record, ``drift`` the current integrated up to t."""
         ages = np.array(self._delays(y).full()).ravel()
         past = [self._past(t - a, drift) for a in ages]
         m = self._quantities(np.column_stack([p[0] for p in past]),
                              np.column_stack([p[1] for p in past]))
         m = np.array(m.full())
-        out = self._rhs(z, cmd, w, eta, *[m[:, i] for i in range(self.n_stations)])
-        return (np.array(out[0].full()).ravel(), np.array(out[1].full()).ravel(),
-                np.array(out[2].full()).ravel())
+        return [m[:, i] for i in range(self.n_stations)]
 
-    def _record(self, t, z, f_water, u_act):
+    def _eval(self, t, z, cmd, w, eta, drift):
+        """(z', the water-frame y', the actuators' positions) at time t."""
+        out = self._rhs(z, cmd, w, eta, *self._memory(t, z[:self.ny], drift))
+        return tuple(np.array(o.full()).ravel() for o in out)
+
+    def _record(self, t, z, f_water, u_act, drift):
         y = np.array(z[:self.ny], float)
-        y[POS] -= self.drift  # the water frame
+        y[POS] -= drift  # the water frame
         self.ts.append(t)
         self.ys.append(y)
         self.fs.append(f_water)
         self.us.append(u_act)
-        self.ws.append(self.drift.copy())
+        self.ws.append(np.array(drift, float))
 
     # ------------------------------------------------------------------ flying
-    def saturate(self, u):
-        """The actuator position of a command without a lag."""
-        return np.clip(u, self.lower, self.upper) if self.saturation else np.asarray(u, float)
-
     def step(self, z0, ua, ub, dt, current, eta):
         """The truth state after a piece of length ``dt`` whose command runs linearly from
         ``ua`` to ``ub``, in the uniform ``current`` (inertial, m/s)."""
@@ -144,7 +122,7 @@ class DelayedTruth:
         ua, ub = np.asarray(ua, float), np.asarray(ub, float)
         n = max(int(np.ceil(dt / self.max_step - 1e-9)), 1)
         h = dt / n
-        t0, d0 = self.t, self.drift.copy()
+        t0, d0 = self.t, self.drift
 
         def rhs(s, zz):  # s: time since the piece's start
             cmd = ua + (s / dt if dt > 0 else 0.0) * (ub - ua)
@@ -152,7 +130,7 @@ class DelayedTruth:
 
         k1, fw, u_act = rhs(0.0, z)
         if not self.ts:
-            self._record(t0, z, fw, u_act)
+            self._record(t0, z, fw, u_act, d0)
         for j in range(n):
             s = j * h
             k2 = rhs(s + h / 2, z + h / 2 * k1)[0]
@@ -161,9 +139,8 @@ class DelayedTruth:
             z = z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             if not np.all(np.isfinite(z)):
                 return np.full_like(z, np.nan)
-            self.drift = d0 + w * (s + h)
             k1, fw, u_act = rhs(s + h, z)
-            self._record(t0 + s + h, z, fw, u_act)
+            self._record(t0 + s + h, z, fw, u_act, d0 + w * (s + h))
         self.t, self.drift = t0 + dt, d0 + w * dt
         return z
 
@@ -177,11 +154,7 @@ class DelayedTruth:
             j = min(int(np.searchsorted(ts, t - 1e-12)), len(ts) - 1)
             y = np.array(self.ys[j], float)
             y[POS] += self.ws[j]
-            ages = np.array(self._delays(y).full()).ravel()
-            past = [self._past(ts[j] - a, self.ws[j]) for a in ages]
-            m = np.array(self._quantities(np.column_stack([p[0] for p in past]),
-                                          np.column_stack([p[1] for p in past])).full())
-            out = self._breakdown(y, self.us[j], *[m[:, k] for k in range(self.n_stations)])
+            out = self._breakdown(y, self.us[j], *self._memory(ts[j], y, self.ws[j]))
             for name, value in zip(self._breakdown.name_out(), out):
                 cols.setdefault(name, []).append(np.array(value.full()))
         return {name: ca.DM(np.hstack(v)) for name, v in cols.items()}

@@ -39,10 +39,11 @@ from supercav_cli.model.states import STATE
 POS, VEL, RATE, ATT = STATE.slices("position", "velocity", "rate", "attitude")
 
 
-def truth_params(params, world_parameters, cavitation=None):
+def truth_params(params, world_parameters, cavitation=None, memory=None):
     """ModelParams with a world's truth-model numbers (config/scenario.TruthParameters);
     ``cavitation``: the truth model's sigma law (model.params.CavitationParams) where the
-    plan's has none (sigma fixed)."""
+    plan's has none (sigma fixed); ``memory``: the truth model's cavity ("delayed"; None:
+    the plan's)."""
     p = world_parameters
     veh, env = params.vehicle, params.environment
     fc, k = veh.fin_coefficients, p["fin_force_scale"]
@@ -58,6 +59,8 @@ def truth_params(params, world_parameters, cavitation=None):
                   * p["cavitator_drag_scale"])
     if cavitation is not None and env.cavitation is None:
         env = replace(env, cavitation=cavitation)
+    if memory is not None:
+        env = replace(env, memory=memory)
     return replace(params, vehicle=veh, environment=env)
 
 
@@ -156,24 +159,64 @@ class Flight:
     sigma: np.ndarray = None  # (N,) the gas balance's sigma (a gas-inventory truth), else NaN
 
 
-class TruthFlight:
-    """A truth model and its integrator, built once per world's parameters (the quasi-steady
-    cavity; the delayed one: fly/delayed.DelayedTruth, the same interface)."""
+class TruthActuators:
+    """What every truth flight shares: the actuators between a command and the vehicle (a
+    first-order lag as states after the vehicle's, the model config's position and rate
+    limits as hard saturation) and the thrust efficiency's gain. The quasi-steady cavity's
+    flight is TruthFlight, the delayed one's fly/delayed.DelayedTruth."""
 
-    memory = False
+    memory = False  # the flight remembers its past (the delayed cavity)
+
+    def __init__(self, model, scenario, eta_index):
+        act = scenario.actuators
+        self.model, self.scenario, self.act = model, scenario, act
+        self.ny, self.nu = model.n_states, model.n_controls
+        self.lag = act.time_constant > 0
+        self.saturation = act.saturation
+        self.lower = np.asarray(model.control_lower, float)
+        self.upper = np.asarray(model.control_upper, float)
+        self.eta_index = eta_index
+        self.actuators = slice(self.ny, self.ny + (self.nu if self.lag else 0))  # lag only
+
+    def actuator_inputs(self, cmd, u_lagged, eta):
+        """(the controls the vehicle feels, the lag's rates or an empty vector) of the
+        command ``cmd`` (SX), the lag's states ``u_lagged`` and the thrust efficiency."""
+        lo, hi, rate = self.lower, self.upper, np.asarray(self.model.control_rate, float)
+        if self.saturation:
+            cmd = ca.fmin(ca.fmax(cmd, ca.DM(np.where(np.isfinite(lo), lo, -1e30))),
+                          ca.DM(np.where(np.isfinite(hi), hi, 1e30)))
+        if self.lag:
+            du = (cmd - u_lagged) / self.act.time_constant
+            if self.saturation:
+                r = ca.DM(np.where(np.isfinite(rate), rate, 1e30))
+                du = ca.fmin(ca.fmax(du, -r), r)
+            u_in = u_lagged
+        else:
+            u_in, du = cmd, ca.SX(0, 1)
+        gain = ca.SX(np.ones(self.nu))
+        gain[self.eta_index] = eta
+        return u_in * gain, du, u_in
+
+    def saturate(self, u):
+        """The actuator position of a command without a lag."""
+        return np.clip(u, self.lower, self.upper) if self.saturation else np.asarray(u, float)
+
+    def begin(self, z0, u0):
+        """A flight starts (nothing to remember without the delayed cavity)."""
+
+
+class TruthFlight(TruthActuators):
+    """A truth model with the quasi-steady cavity and its integrator, built once per world's
+    parameters."""
 
     def __init__(self, model, scenario, eta_index, gas=None):
         """``gas``: a model/gas.GasInventory of ``model``: sigma (and the gas blown, with a
         supply) are then states of the flight, after the vehicle's states and the actuators'
         (from ``sigma_index``)."""
-        self.model, self.scenario, self.gas = model, scenario, gas
-        act = scenario.actuators
-        ny, nu = model.n_states, model.n_controls
-        self.lag = act.time_constant > 0
-        lo, hi = np.asarray(model.control_lower, float), np.asarray(model.control_upper, float)
-        rate = np.asarray(model.control_rate, float)
-        nz = ny + (nu if self.lag else 0)
-        self.actuators = slice(ny, nz)  # the actuator positions in z (lag only)
+        super().__init__(model, scenario, eta_index)
+        self.gas = gas
+        ny, nu = self.ny, self.nu
+        nz = self.actuators.stop
         self.sigma_index = nz if gas is not None else None
         nz += 0 if gas is None else gas.n_extra
         z = ca.SX.sym("z", nz)
@@ -181,30 +224,15 @@ class TruthFlight:
         s = ca.SX.sym("s")
         ua, ub, dt, w, eta = p[:nu], p[nu:2 * nu], p[2 * nu], p[2 * nu + 1:2 * nu + 4], \
             p[2 * nu + 4]
-        cmd = ua + s * (ub - ua)
-        if act.saturation:
-            cmd = ca.fmin(ca.fmax(cmd, ca.DM(np.where(np.isfinite(lo), lo, -1e30))),
-                          ca.DM(np.where(np.isfinite(hi), hi, 1e30)))
         y = z[:ny]
-        if self.lag:
-            u_act = z[self.actuators]
-            du = (cmd - u_act) / act.time_constant
-            if act.saturation:
-                r = ca.DM(np.where(np.isfinite(rate), rate, 1e30))
-                du = ca.fmin(ca.fmax(du, -r), r)
-            u_in = u_act
-        else:
-            u_in = cmd
-        scale = np.ones(nu)
-        gain = ca.SX(scale)
-        gain[eta_index] = eta
+        u_in, du, _ = self.actuator_inputs(ua + s * (ub - ua), z[self.actuators], eta)
         if gas is None:
-            ydot = model.dynamics(y, u_in * gain)
+            ydot = model.dynamics(y, u_in)
         else:  # the vehicle flies with the gas balance's sigma, which it drives
-            both = gas.dynamics(ca.vertcat(y, z[self.sigma_index:]), u_in * gain)
+            both = gas.dynamics(ca.vertcat(y, z[self.sigma_index:]), u_in)
             ydot, sdot = both[:ny], both[ny:]
         ydot = ca.vertcat(ydot[:POS.start], ydot[POS] + w, ydot[POS.stop:])
-        rhs = ca.vertcat(ydot, du) if self.lag else ydot
+        rhs = ca.vertcat(ydot, du)
         if gas is not None:
             rhs = ca.vertcat(rhs, sdot)
         integ = scenario.integration
@@ -228,15 +256,6 @@ class TruthFlight:
                 x = x + ds / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             step = ca.Function("truth_step", [z, p], [x], ["x0", "p"], ["xf"])
             self.integrator = step
-        self.lower, self.upper, self.nu, self.ny = lo, hi, nu, ny
-        self.saturation = act.saturation
-
-    def saturate(self, u):
-        """The actuator position of a command without a lag."""
-        return np.clip(u, self.lower, self.upper) if self.saturation else np.asarray(u, float)
-
-    def begin(self, z0, u0):
-        """A flight starts (nothing to remember without the delayed cavity)."""
 
     def step(self, z0, ua, ub, dt, current, eta):
         p = np.concatenate([ua, ub, [dt], current, [eta]])

@@ -377,16 +377,14 @@ class Study:
         # the delayed cavity in the truth model: the plan's own, or the scenario's choice
         self.delayed = scenario.physics.cavity == "delayed" or \
             plan.cfg.environment.cavitation.memory == "delayed"
-        if self.gas and self.delayed:
-            from supercav_cli.errors import ConfigError
+        from supercav_cli.errors import ConfigError
 
+        if self.gas and self.delayed:
             raise ConfigError("scenario physics.gas: inventory with the delayed cavity is not "
                               "offered (allowed: gas: inventory with a quasi-steady plan and "
                               "physics.cavity: as_plan, or the delayed cavity with gas: "
                               "as_plan)")
         if self.gas and not plan.cfg.environment.cavitation.ventilated:
-            from supercav_cli.errors import ConfigError
-
             raise ConfigError("scenario physics.gas: inventory needs a plan with a ventilated "
                               "cavity (allowed for this plan: as_plan; a ventilated plan is "
                               "made with -c ventilated.yaml)")
@@ -398,26 +396,21 @@ class Study:
         if key not in self._truth:
             if len(self._truth) > 4:  # dispersed worlds rarely repeat: keep few
                 self._truth.clear()
-            params = truth_params(self.plan.model.params, world_parameters, self.cavitation)
+            model = VehicleModel(truth_params(self.plan.model.params, world_parameters,
+                                              self.cavitation,
+                                              "delayed" if self.delayed else None))
+            eta = model.control_index("thrust")
             if self.delayed:
-                from dataclasses import replace
-
                 from supercav_cli.fly.delayed import DelayedTruth
 
-                params = replace(params, environment=replace(params.environment,
-                                                             memory="delayed"))
-                model = VehicleModel(params)
-                self._truth[key] = DelayedTruth(model, self.scenario,
-                                                model.control_index("thrust"))
-                return self._truth[key]
-            model = VehicleModel(params)
-            gas = None
-            if self.gas:
-                from supercav_cli.model.gas import GasInventory
+                self._truth[key] = DelayedTruth(model, self.scenario, eta)
+            else:
+                gas = None
+                if self.gas:
+                    from supercav_cli.model.gas import GasInventory
 
-                gas = GasInventory(model, supply=self.scenario.physics.gas_supply)
-            self._truth[key] = TruthFlight(model, self.scenario,
-                                           model.control_index("thrust"), gas)
+                    gas = GasInventory(model, supply=self.scenario.physics.gas_supply)
+                self._truth[key] = TruthFlight(model, self.scenario, eta, gas)
         return self._truth[key]
 
     def run(self, seed, k):

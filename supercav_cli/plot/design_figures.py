@@ -121,10 +121,11 @@ def design_figure_names(data):
                                    for name in MANEUVER_FIGURES]
 
 
-def design_figures(data):
-    """{figure name: Figure} of a design dict."""
+def design_figures(data, legs=True):
+    """{figure name: Figure} of a design dict (without ``legs``: the design's own figures,
+    not each leg's maneuver figures)."""
     figs = {name: fn(data) for name, fn in DESIGN_FIGURES.items()}
-    for leg, cases in data["legs"].items():
+    for leg, cases in (data["legs"].items() if legs else ()):
         for name, fn in MANEUVER_FIGURES.items():
             figs[f"{leg}-{name}"] = fn(cases)
     return figs

@@ -13,10 +13,14 @@ DERIVED = {"depth": "m", "speed": "m/s", "alpha_p": "rad", "h_p": "m", "psi": "r
 VENTILATED = ("gas_mass_flow",)
 
 
+def _ventilated(model):
+    """The model has a ventilated cavity (its gas flow is a control)."""
+    return "ventilation" in model.control_names
+
+
 def quantity_names(model):
-    ventilated = "ventilation" in model.control_names
     return list(model.state_names) + list(model.control_names) + [
-        name for name in DERIVED if ventilated or name not in VENTILATED]
+        name for name in DERIVED if _ventilated(model) or name not in VENTILATED]
 
 
 def quantity_function(model, name):
@@ -36,7 +40,7 @@ def quantity_function(model, name):
         expr = alpha_p if name == "alpha_p" else h_p
     elif name == "sigma":
         expr = model.sigma_function(y, u)
-    elif name == "gas_mass_flow" and "ventilation" in model.control_names:
+    elif name == "gas_mass_flow" and _ventilated(model):
         from supercav_cli.model.gas import gas_mass_flow
 
         expr = gas_mass_flow(model, y, u)

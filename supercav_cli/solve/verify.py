@@ -196,7 +196,9 @@ class DeclaredBound:
         what = f" at s = {self.s:g}" if self.section == "events" else \
             {"path": "", "integrals": " (integral)", "terminal": " at the end"}[self.section]
         key = f"{self.section}_{self.k}_{self.quantity}"
-        unit = self.unit + (" s" if self.section == "integrals" else "")
+        unit = self.unit
+        if self.section == "integrals":  # the unit of the quantity times a second
+            unit = unit[:-2] if unit.endswith("/s") else f"{unit} s"
         slack = self.slack * time[-1] if self.section == "integrals" else self.slack
         out = []
         if np.isfinite(self.lo):

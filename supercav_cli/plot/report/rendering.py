@@ -255,8 +255,9 @@ def _fly_section(flown, scenario):
          f"at 80 %, cavitator and fins within +-8 of +-10 deg; plot/report/flying.py MARGIN) "
          f"with the transom at least {CLEARANCE * 1000:g} mm off the cavity wall (the shipped "
          f"maneuvers keep 10 mm, which the trackers eat; CLEARANCE) and flown the same way. "
-         f"Success: the family's end condition on the flight in the truth model (95 % interval: Wilson's). Clearance: the smallest transom clearance "
-         f"with the truth model's cavity (< 0: in the wall). Saturated: the longest time a "
+         f"Success: the family's end condition on the flight in the truth model (95 % "
+         f"interval: Wilson's). Clearance: the smallest transom clearance with the truth "
+         f"model's cavity (< 0: in the wall). Saturated: the longest time a "
          f"run's commands spent beyond an actuator's limits.", "",
          "| plan | planned | T [s] | controller | success | 95 % interval | end value mean / "
          "95th pct / worst | worst clearance [mm] | saturated [s] | file |",

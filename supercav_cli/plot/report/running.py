@@ -136,8 +136,8 @@ def _run_on_shared_pool(todo, options, figdir, say, draw=True):
     long chain runs (measured: 51 s of sweeps one after the other, see wall_times.json).
     Each sweep is merged by its own thread (the work is in the worker processes) and its
     figures are drawn on the pool while the other sweeps still run (~3 s each; none without
-    ``draw``). Returns
-    ({stem: wall time}, the longest families first; {stem: future of its figure names})."""
+    ``draw``). Returns ({stem: wall time}, the longest families first; {stem: future of its
+    figure names})."""
     from concurrent.futures import ThreadPoolExecutor
 
     from supercav_cli.sweep import new_pool, terminate_pool
@@ -184,8 +184,9 @@ def _record_wall_times(timings_path, todo, runs, workers, resume):
 
 def _read_and_draw(sweeps, outdir, figdir, runs, drawn, say, draw=True):
     """Each sweep's output read back, and its figures: those a worker drew, those still up
-    to date (a reused sweep), the others drawn now (none without ``draw``). Returns (data {stem: sweep dict}, fam
-    {role: the first sweep of each of the paper's roles}, figures {stem: file names})."""
+    to date (a reused sweep), the others drawn now (none without ``draw``). Returns (data
+    {stem: sweep dict}, fam {role: the first sweep of each of the paper's roles}, figures
+    {stem: file names})."""
     data, fam, figures = {}, {}, {}
     for stem, _, _, role in sweeps:
         d = read_result(outdir / f"{stem}.h5")
@@ -279,10 +280,10 @@ def run_report(outdir, workers=1, sweeps_dir=None, resume=False, overwrite=False
     if design_data is not None:
         names = []
         if draw:
-            from supercav_cli.plot.design_figures import DESIGN_FIGURES
+            from supercav_cli.plot.design_figures import design_figures
 
-            figs = {name: fn(design_data) for name, fn in DESIGN_FIGURES.items()}
-            names = [p.name for p in save_figures(figs, figdir, f"design-{Path(design).stem}",
+            names = [p.name for p in save_figures(design_figures(design_data, legs=False),
+                                                  figdir, f"design-{Path(design).stem}",
                                                   "png", overwrite=True)]
         design_section = (design, design_data, names)
     wall = time.perf_counter() - start
